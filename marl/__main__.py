@@ -64,6 +64,12 @@ def _add_compare_arguments(parser: argparse.ArgumentParser) -> None:
                         help="steps per run (default 20000 on matrix games, 200000 on Markov "
                         "games)")
     parser.add_argument("--no-plots", action="store_true", help="do not draw the figures")
+    parser.add_argument("--vary", default=None, metavar="OPTION=V1,V2,...",
+                        type=option_type(vary_option, "--vary"),
+                        help="run the comparison at several values of one option, as one run "
+                        "(matrix games: steps; Markov games: steps, gamma, alpha-floor, "
+                        "epsilon); each value's tables go to OUT/OPTION=VALUE/, all of them to "
+                        "OUT/grid.csv")
     add_run_options(parser, seeds=None,
                     seeds_help="seeds per learner (default 10 on matrix games, 5 on Markov "
                     "games)")
@@ -90,12 +96,27 @@ _SETTINGS = ("steps", "seeds", "seed", "checkpoints", "engine", "gamma", "alpha_
              "epsilon", "reward_scaling")
 
 
+def vary_option(name: str, text: str) -> tuple[str, list[str]]:
+    """``OPTION=V1,V2,...`` as the setting's name and its (unchecked) values.
+
+    >>> vary_option("--vary", "alpha-floor=0.01,0.001")
+    ('alpha_floor', ['0.01', '0.001'])
+    """
+    from marl.experiment.options import JobError
+
+    option, sep, values = str(text).partition("=")
+    items = [v.strip() for v in values.split(",") if v.strip()]
+    if not sep or not option.strip() or len(items) < 2:
+        raise JobError(f"`{name}` must be OPTION=V1,V2,... with at least two values; "
+                       f"got {text!r}")
+    return option.strip().lstrip("-").replace("-", "_"), items
+
+
 def _run_compare(args: argparse.Namespace) -> int:
-    from marl.compare import compare, game_kind, parse_learners
-    from marl.compare_matrix import load_game
+    from marl.compare import compare, compare_over, plan, plan_over
     from marl.experiment import RunDirectory, interrupts
     from marl.experiment.files import new_folder
-    from marl.experiment.options import fail, refuse_with_resume
+    from marl.experiment.options import executor_from, fail, refuse_with_resume
     from marl.learners import learner_spec
 
     refuse_with_resume(args, {
@@ -105,7 +126,10 @@ def _run_compare(args: argparse.Namespace) -> int:
            if k != "reward_scaling"},
         "--no-reward-scaling": args.reward_scaling is not None,
     })
+    vary = args.vary
     if args.resume is not None:
+        if vary is not None:
+            fail("`--resume` continues the run with its stored settings; drop `--vary`")
         job = RunDirectory(args.resume).stored_job()
         if job.get("job") != "compare":
             fail(f"`--resume`: {args.resume} holds a {job.get('job')!r} run, not a compare run")
@@ -113,30 +137,40 @@ def _run_compare(args: argparse.Namespace) -> int:
         if job.get("kind") == "markov" and not any(
                 learner_spec(n)[1].reads_epsilon for n in job["learners"]):
             options.pop("epsilon", None)  # stored as its default; refused if given
+        if "vary" in job:
+            vary = (job["vary"], job["values"])
+            options.pop(job["vary"], None)
         game, learners, out, resume = job["game"], job["learners"], Path(args.resume), True
     else:
         if args.game is None:
             fail("`--game` is required (or `--resume DIR` to continue a run)")
         options = {k: getattr(args, k) for k in _SETTINGS}
         game, learners, resume = args.game, args.learners, False
-        kind = game_kind(game)
-        parse_learners(kind, learners)
-        name = load_game(game)[0] if kind == "matrix" else game
-        if args.out is not None:
-            out = args.out
-        else:
-            # Check every option before the default folder is created.
-            compare_check(game, learners, options)
-            out = new_folder("results", f"compare-{name}")
+    # Every option is checked, and the tasks counted, before a folder or a cluster exists.
+    if vary is None:
+        tasks = len(plan(game, learners, **options).tasks)
+    else:
+        tasks = sum(len(p.tasks) for p in plan_over(vary[0], vary[1], game, learners, **options))
+    if not resume:
+        name = plan(game, learners, **options).name
+        out = args.out if args.out is not None else new_folder("results", f"compare-{name}")
+    executor = executor_from(args, tasks=tasks)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
+    running = {"out": out, "resume": resume, "executor": executor, "progress": progress,
+               "plots": not args.no_plots}
     try:
         with interrupts.handling():
-            report = compare(game, learners, out=out, resume=resume, jobs=args.jobs,
-                             progress=progress, plots=not args.no_plots, **options)
-            print(report.caption())
-            print(report.table())
-            resumed = f" ({len(report.skipped)} tasks read back)" if report.skipped else ""
-            print(f"wrote {len(report.files)} files to {out}{resumed}")
+            if vary is None:
+                reports: tuple[Any, ...] = (compare(game, learners, **running, **options),)
+            else:
+                reports = compare_over(vary[0], vary[1], game, learners, **running, **options)
+            for report in reports:
+                print(report.caption())
+                print(report.table())
+            files = sum(len(r.files) for r in reports) + (len(reports) > 1)  # + grid.csv
+            skipped = sum(len(r.skipped) for r in reports)
+            resumed = f" ({skipped} tasks read back)" if skipped else ""
+            print(f"wrote {files} files to {out}{resumed}")
     except interrupts.Interrupted as exc:
         finished = sum(1 for _ in Path(out).glob("**/result.json"))
         print(f"interrupted by {signal.Signals(exc.signum).name}: {finished} finished tasks are "
@@ -144,14 +178,6 @@ def _run_compare(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return interrupts.exit_code(exc.signum)
     return 0
-
-
-def compare_check(game: str, learners: Any, options: dict[str, Any]) -> None:
-    """Check the options of a compare run without running it."""
-    from marl.compare import check_settings, game_kind, parse_learners
-
-    kind = game_kind(game)
-    check_settings(kind, options, parse_learners(kind, learners))
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,8 @@
 
 ``python -m marl compare --game shapley --learners regret-matching,hedge --steps 20000`` and
 ``python -m marl compare --game grid-soccer --learners foe-q,friend-q --steps 100000`` are one
-job with one :func:`compare` function, one :class:`CompareReport` and one command line. The
+job with one :func:`compare` function, one :class:`CompareReport` and one command line
+(:func:`compare_over` runs it at several values of one setting, ``--vary gamma=0.8,0.9``). The
 game's registry decides the side: catalogue names and ``.nfg`` files are matrix games
 (:mod:`marl.compare_matrix`, learners of :data:`marl.matrix.MATRIX_LEARNERS`), the names of
 :data:`marl.envs.MARKOV_GAMES` are Markov games (:mod:`marl.compare_markov`, learners of
@@ -37,7 +38,7 @@ from __future__ import annotations
 import os
 import tempfile
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -46,14 +47,15 @@ import numpy as np
 from gametheory.errors import GameTheoryError
 from marl import compare_markov, compare_matrix
 from marl.envs import MARKOV_GAMES
-from marl.experiment import Executor, ExperimentResult, RunDirectory, run_experiment
+from marl.experiment import Executor, ExperimentResult, RunDirectory, Task, run_experiment
 from marl.experiment.options import JobError, available_cores, integer, number, positive_int
 from marl.learners import MARKOV_LEARNERS, learner_spec
 from marl.matrix import MATRIX_LEARNERS
-from marl.reporting import format_table
+from marl.reporting import format_table, write_csv
 
 __all__ = [
-    "KINDS", "CompareReport", "check_settings", "compare", "game_kind", "parse_learners",
+    "KINDS", "VARIABLE", "CompareReport", "Plan", "check_settings", "compare", "compare_over",
+    "game_kind", "parse_learners", "plan", "plan_over",
 ]
 
 #: The options each side of the job takes beyond the shared ones.
@@ -104,6 +106,7 @@ class CompareReport:
     files: tuple[Path, ...] = ()
     computed: tuple[str, ...] = ()
     skipped: tuple[str, ...] = ()
+    variant: str = ""
 
     def table(self) -> str:
         """The printed table: mean and 95% interval half-width over seeds."""
@@ -112,7 +115,8 @@ class CompareReport:
     def caption(self) -> str:
         note = ("" if self.kind == "matrix" else
                 "; * exact solution did not converge")
-        return (f"{self.game}: {self.steps} steps, {len(self.seeds)} seeds "
+        at = f" at {self.variant}" if self.variant else ""
+        return (f"{self.game}{at}: {self.steps} steps, {len(self.seeds)} seeds "
                 f"(mean ± 95% interval half-width over seeds{note})")
 
 
@@ -192,6 +196,41 @@ def _executor(jobs: int | None, tasks: int) -> Executor:
     return InProcess() if workers == 1 else LocalProcesses(workers)
 
 
+@dataclass(frozen=True)
+class Plan:
+    """A compare run before it runs: the game, its checked settings and its tasks."""
+
+    kind: str
+    name: str
+    nfg: Any
+    learners: list[str]
+    settings: dict[str, Any]
+    tasks: list[Task]
+    function: Any
+
+
+def plan(game: str, learners: Sequence[str] | str | None = None, **options: Any) -> Plan:
+    """Check a compare run's game, learners and ``options`` (:func:`compare`'s settings) and
+    list its tasks, creating nothing; raises :class:`JobError` as :func:`compare` does."""
+    kind = game_kind(game)
+    names = parse_learners(kind, learners)
+    unknown = sorted(set(options) - set(_SETTINGS))
+    if unknown:
+        raise JobError(f"unknown compare settings {', '.join(unknown)}; known: "
+                       f"{', '.join(_SETTINGS)}")
+    settings = check_settings(kind, options, names)
+    if kind == "matrix":
+        name, nfg = compare_matrix.load_game(game)
+        return Plan(kind, name, nfg, names, settings, compare_matrix.tasks(nfg, names, settings),
+                    compare_matrix.run_task)
+    return Plan(kind, game, None, names, settings, compare_markov.tasks(game, names, settings),
+                compare_markov.run_task)
+
+
+_SETTINGS = ("steps", "seeds", "seed", "checkpoints", "engine", "gamma", "alpha_floor",
+             "epsilon", "reward_scaling")
+
+
 def compare(
     game: str,
     learners: Sequence[str] | str | None = None,
@@ -245,66 +284,162 @@ def compare(
     JobError
         For a bad or inapplicable option, before anything is created.
     """
-    kind = game_kind(game)
-    names = parse_learners(kind, learners)
     given = {"steps": steps, "seeds": seeds, "seed": seed, "checkpoints": checkpoints,
              "engine": engine, "gamma": gamma, "alpha_floor": alpha_floor, "epsilon": epsilon,
              "reward_scaling": reward_scaling}
-    settings = check_settings(kind, given, names)
-    if kind == "matrix":
-        name, nfg = compare_matrix.load_game(game)
-        all_tasks = compare_matrix.tasks(nfg, names, settings)
-        function: Any = compare_matrix.run_task
-    else:
-        name, nfg = game, None
-        all_tasks = compare_markov.tasks(game, names, settings)
-        function = compare_markov.run_task
-    job = {"job": "compare", "kind": kind, "game": str(game), "learners": names} | settings
-    runner = executor if executor is not None else _executor(jobs, len(all_tasks))
+    made = plan(game, learners, **given)
+    job = {"job": "compare", "kind": made.kind, "game": str(game),
+           "learners": made.learners} | made.settings
+    result, folder = _run(made.tasks, made.function, job, made.name, out=out, resume=resume,
+                          jobs=jobs, executor=executor, progress=progress)
+    return _report(made, result, folder, plots)
+
+
+def compare_over(
+    option: str,
+    values: Sequence[Any],
+    game: str,
+    learners: Sequence[str] | str | None = None,
+    *,
+    out: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    jobs: int | None = None,
+    executor: Executor | None = None,
+    progress: bool = False,
+    plots: bool = True,
+    **options: Any,
+) -> tuple[CompareReport, ...]:
+    """The compare job at several values of one setting, as one run on the engine.
+
+    Every value's tasks (keys ``<option>=<value>/<learner>/...``) share one run folder, one
+    executor and one progress bar, so the grid runs in parallel and resumes as one run. Each
+    value's report is written to ``<out>/<option>=<value>/`` as :func:`compare` writes it, and
+    ``<out>/grid.csv`` stacks their summaries with the value as first column.
+
+    Parameters
+    ----------
+    option
+        The setting that varies: one of :data:`VARIABLE` for the game's side.
+    values
+        At least two distinct values, each checked as ``option`` itself would be.
+    game, learners, out, resume, jobs, executor, progress, plots, options
+        As for :func:`compare` (``options`` are its other settings, fixed across values).
+
+    Examples
+    --------
+    >>> reports = compare_over("steps", [200, 400], "matching-pennies", "regret-matching",
+    ...                        seeds=2, jobs=1, plots=False)
+    >>> [(r.variant, r.steps) for r in reports]
+    [('steps=200', 200), ('steps=400', 400)]
+    """
+    plans = plan_over(option, values, game, learners, **options)
+    checked = [p.settings[option] for p in plans]
+    labels = [f"{option}={v}" for v in checked]
+    tasks = [replace(t, key=f"{label}/{t.key}") for label, p in zip(labels, plans, strict=True)
+             for t in p.tasks]
+    fixed = {k: v for k, v in plans[0].settings.items() if k != option}
+    job = {"job": "compare", "kind": plans[0].kind, "game": str(game),
+           "learners": plans[0].learners, "vary": option, "values": checked} | fixed
+    result, folder = _run(tasks, plans[0].function, job, plans[0].name, out=out,
+                          resume=resume, jobs=jobs, executor=executor, progress=progress)
+    _refuse_failures(result, len(tasks))
+    reports = []
+    for label, made in zip(labels, plans, strict=True):
+        prefix = f"{label}/"
+        part = ExperimentResult(
+            directory=result.directory / label,
+            values={k[len(prefix):]: v for k, v in result.values.items() if k.startswith(prefix)},
+            failures={},
+            computed=[k for k in result.computed if k.startswith(prefix)],
+            skipped=[k for k in result.skipped if k.startswith(prefix)])
+        reports.append(_report(made, part, None if folder is None else folder / label, plots,
+                               variant=label))
+    if folder is not None:
+        rows = [{option: v} | row for v, r in zip(checked, reports, strict=True)
+                for row in r.summary]
+        write_csv(folder / "grid.csv", rows)
+    return tuple(reports)
+
+
+def plan_over(option: str, values: Sequence[Any], game: str,
+              learners: Sequence[str] | str | None = None, **options: Any) -> list[Plan]:
+    """:func:`plan` at each of ``values`` of ``option``, checked as :func:`compare_over` does."""
+    kind = game_kind(game)
+    flag = _FLAGS.get(option, f"--{option.replace('_', '-')}")
+    if option not in VARIABLE[kind]:
+        raise JobError(f"`--vary`: on {kind} games one of {', '.join(VARIABLE[kind])} can vary; "
+                       f"got {option!r}")
+    if options.get(option) is not None:
+        raise JobError(f"`{flag}` is given both alone and in `--vary`; give it once")
+    if isinstance(values, str) or len(values) < 2:
+        raise JobError(f"`--vary` needs at least two values of {option}; got {values!r}")
+    plans = [plan(game, learners, **(options | {option: v})) for v in values]
+    checked = [p.settings[option] for p in plans]
+    if len(set(checked)) != len(checked):
+        raise JobError(f"`--vary` lists a value of {option} twice: {checked}")
+    return plans
+
+
+#: The settings :func:`compare_over` can vary, per side of the job.
+VARIABLE: dict[str, tuple[str, ...]] = {
+    "matrix": ("steps",),
+    "markov": ("steps", "gamma", "alpha_floor", "epsilon"),
+}
+
+
+def _run(tasks: list[Task], function: Any, job: dict[str, Any], name: str, *,
+         out: str | os.PathLike[str] | None, resume: bool, jobs: int | None,
+         executor: Executor | None, progress: bool) -> tuple[ExperimentResult, Path | None]:
+    """Run ``tasks`` in ``out`` (a temporary folder if ``None``, deleted afterwards)."""
+    runner = executor if executor is not None else _executor(jobs, len(tasks))
     if out is None:
         if resume:
             raise JobError("`resume` needs the run folder `out`")
         with tempfile.TemporaryDirectory(prefix="compare-") as folder:
             run = RunDirectory(Path(folder) / "run")
-            result = run_experiment(all_tasks, function, run, job=job, executor=runner,
-                                    progress=progress, description=f"compare {name}")
-            return _report(kind, name, nfg, names, settings, all_tasks, result, None, plots)
+            return run_experiment(tasks, function, run, job=job, executor=runner,
+                                  progress=progress, description=f"compare {name}"), None
     run = RunDirectory(out)
-    result = run_experiment(all_tasks, function, run, job=job, resume=resume, executor=runner,
-                            progress=progress, description=f"compare {name}")
-    return _report(kind, name, nfg, names, settings, all_tasks, result, Path(out), plots)
+    return run_experiment(tasks, function, run, job=job, resume=resume, executor=runner,
+                          progress=progress, description=f"compare {name}"), Path(out)
 
 
-def _report(kind: str, name: str, nfg: Any, names: list[str], settings: dict[str, Any],
-            all_tasks: list[Any], result: ExperimentResult, out: Path | None,
-            plots: bool) -> CompareReport:
+def _refuse_failures(result: ExperimentResult, tasks: int) -> None:
     if result.failures:
         key, error = next(iter(result.failures.items()))
         last = error.strip().splitlines()[-1] if error.strip() else "failed"
-        raise JobError(f"{len(result.failures)} of {len(all_tasks)} tasks failed (first: {key}: "
+        raise JobError(f"{len(result.failures)} of {tasks} tasks failed (first: {key}: "
                        f"{last}); the traceback is in {result.directory / key / 'error.txt'}")
+
+
+def _report(made: Plan, result: ExperimentResult, out: Path | None, plots: bool,
+            variant: str = "") -> CompareReport:
+    _refuse_failures(result, len(made.tasks))
+    kind, name, names, settings = made.kind, made.name, made.learners, made.settings
+    all_tasks = made.tasks
     common = {"game": name, "kind": kind, "learners": tuple(names), "steps": settings["steps"],
-              "out": out, "computed": tuple(result.computed), "skipped": tuple(result.skipped)}
+              "out": out, "computed": tuple(result.computed), "skipped": tuple(result.skipped),
+              "variant": variant}
     if kind == "matrix":
-        made = compare_matrix.summarise(result.values, all_tasks, names)
+        made_ = compare_matrix.summarise(result.values, all_tasks, names)
         report = CompareReport(
-            **common, seeds=tuple(range(settings["seeds"])), final=made["final"],
-            summary=made["summary"], runs=made["runs"], headers=tuple(made["headers"]),
-            rows=tuple(tuple(r) for r in made["rows"]), curves=made["curves"],
-            times=made["times"])
+            **common, seeds=tuple(range(settings["seeds"])), final=made_["final"],
+            summary=made_["summary"], runs=made_["runs"], headers=tuple(made_["headers"]),
+            rows=tuple(tuple(r) for r in made_["rows"]), curves=made_["curves"],
+            times=made_["times"])
         if out is None:
             return report
-        files = compare_matrix.write(report, out, plots=plots, shape=nfg.shape,
-                                     seed=settings["seed"], curve_rows=made["curve_rows"])
+        files = compare_matrix.write(report, out, plots=plots, shape=made.nfg.shape,
+                                     seed=settings["seed"], curve_rows=made_["curve_rows"])
     else:
-        made = compare_markov.summarise(result.values, all_tasks, names,
-                                        {"game": name} | settings)
+        made_ = compare_markov.summarise(result.values, all_tasks, names,
+                                         {"game": name} | settings)
         report = CompareReport(
             **common, seeds=tuple(settings["seed"] + k for k in range(settings["seeds"])),
-            final=made["final"], summary=made["summary"], runs=made["runs"],
-            headers=tuple(made["headers"]), rows=tuple(tuple(r) for r in made["rows"]),
-            exact=made["exact"])
+            final=made_["final"], summary=made_["summary"], runs=made_["runs"],
+            headers=tuple(made_["headers"]), rows=tuple(tuple(r) for r in made_["rows"]),
+            exact=made_["exact"])
         if out is None:
             return report
-        files = compare_markov.write(report, out, plots=plots, exact=made["exact"])
+        files = compare_markov.write(report, out, plots=plots, exact=made_["exact"])
     return CompareReport(**{**report.__dict__, "files": tuple(files)})

@@ -129,7 +129,7 @@ def _parser() -> _Parser:
 
 
 def _sweep_parser(sub: Any) -> None:
-    from marl.experiment.options import cluster_workers, number, option_type, positive_int
+    from marl.experiment.options import add_cluster_options, number, option_type, positive_int
 
     sweep = sub.add_parser(
         "sweep", help="run a grid of study settings times seeds (docs/case_study.md)",
@@ -155,9 +155,7 @@ def _sweep_parser(sub: Any) -> None:
     bar = group.add_mutually_exclusive_group()
     bar.add_argument("--progress", dest="progress", action="store_true", default=None)
     bar.add_argument("--no-progress", dest="progress", action="store_false")
-    group.add_argument("--cluster", type=option_type(cluster_workers, "--cluster"), default=None,
-                       metavar="local[:N]", help="run the tasks on a Dask LocalCluster of N "
-                       "workers (docs/distributed.md)")
+    add_cluster_options(group)
 
 
 def _named_options(exc: Exception) -> str:

@@ -33,6 +33,7 @@ from gametheory.errors import GameTheoryError
 
 __all__ = [
     "JobError",
+    "add_cluster_options",
     "add_run_options",
     "available_cores",
     "cluster_workers",
@@ -168,6 +169,12 @@ def add_run_options(parser: argparse.ArgumentParser, *, seeds: int | None,
     bar.add_argument("--progress", dest="progress", action="store_true", default=None,
                      help="show a progress bar (default: when standard error is a terminal)")
     bar.add_argument("--no-progress", dest="progress", action="store_false")
+    add_cluster_options(group)
+
+
+def add_cluster_options(group: Any) -> None:
+    """Where the tasks run on a Dask cluster: one of ``--cluster``, ``--scheduler``,
+    ``--scheduler-file`` (read by :func:`executor_from`)."""
     cluster = group.add_mutually_exclusive_group()
     cluster.add_argument("--cluster", type=option_type(cluster_workers, "--cluster"), default=None,
                          metavar="local[:N]", help="run the tasks on a Dask LocalCluster of N "

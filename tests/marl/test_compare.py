@@ -187,6 +187,19 @@ def test_general_sum_games_plan_with_each_learners_operator() -> None:
          "`--epsilon` is read by q-learning only"),
         (["compare", "--resume", "somewhere", "--seed", "3"],
          "`--resume` continues a run with its stored settings; drop --seed"),
+        (["compare", "--game", "grid-soccer", "--vary", "gamma=0.8"],
+         "`--vary` must be OPTION=V1,V2,... with at least two values; got 'gamma=0.8'"),
+        (["compare", "--game", "grid-soccer", "--vary", "engine=numpy,auto"],
+         "`--vary`: on markov games one of steps, gamma, alpha_floor, epsilon can vary"),
+        (["compare", "--game", "shapley", "--vary", "gamma=0.8,0.9"],
+         "`--vary`: on matrix games one of steps can vary; got 'gamma'"),
+        (["compare", "--game", "grid-soccer", "--gamma", "0.5", "--vary", "gamma=0.8,0.9"],
+         "`--gamma` is given both alone and in `--vary`"),
+        (["compare", "--game", "grid-soccer", "--vary", "gamma=0.8,1"],
+         "`--gamma` must be a number in [0, 1); got '1'"),
+        (["compare", "--game", "grid-soccer", "--vary", "gamma=0.8,0.80"],
+         "`--vary` lists a value of gamma twice"),
+        (["compare", "--resume", "somewhere", "--vary", "gamma=0.8,0.9"], "drop `--vary`"),
         (["compare"], "`--game` is required"),
         ([], "a command is required"),
         (["train"], "invalid choice: 'train'"),
@@ -275,3 +288,38 @@ def test_auto_engine_gives_the_same_report(monkeypatch: pytest.MonkeyPatch) -> N
         for metric in ("cce_gap", "ce_gap", "nash_gap", "welfare"):
             np.testing.assert_array_equal(numpy_report.curves[learner][metric],
                                           auto_report.curves[learner][metric])
+
+
+def _timeless(rows) -> list[dict]:
+    return [{k: v for k, v in r.items() if not k.startswith(("seconds", "steps_per"))}
+            for r in rows]
+
+
+def test_a_grid_over_an_option_equals_one_run_per_value_and_resumes(tmp_path, capsys) -> None:
+    """RUN-ENGINE-1: ``compare_over`` (``--vary``) gives, for each value, the summary of a plain
+    compare run at that value (times aside), writes them to ``OPTION=VALUE/`` and stacks them in
+    ``grid.csv``; a resume after losing two results recomputes only those two and writes the
+    same grid."""
+    from marl.compare import compare_over
+
+    common = {"steps": 300, "seeds": 2, "jobs": 1, "plots": False}
+    reports = compare_over("gamma", [0.8, 0.9], "grid-game-1", ["friend-q", "q-learning"],
+                           out=tmp_path / "grid", **common)
+    assert [r.variant for r in reports] == ["gamma=0.8", "gamma=0.9"]
+    for gamma, report in zip((0.8, 0.9), reports, strict=True):
+        alone = compare("grid-game-1", ["friend-q", "q-learning"], gamma=gamma, **common)
+        assert _timeless(report.summary) == _timeless(alone.summary)
+        assert (tmp_path / "grid" / f"gamma={gamma}" / "summary.csv").is_file()
+    assert reports[0].summary[0]["exact_value_A"] != reports[1].summary[0]["exact_value_A"]
+    with open(tmp_path / "grid" / "grid.csv") as stream:
+        grid = list(csv.DictReader(stream))
+    assert [(r["gamma"], r["learner"]) for r in grid] == [
+        ("0.8", "friend-q"), ("0.8", "q-learning"), ("0.9", "friend-q"), ("0.9", "q-learning")]
+    for lost in ("gamma=0.8/q-learning/seed-1", "gamma=0.9/friend-q/seed-0"):
+        (tmp_path / "grid" / lost / "result.json").unlink()
+    capsys.readouterr()
+    assert cli.main(["compare", "--resume", str(tmp_path / "grid"), "--jobs", "1",
+                     "--no-plots"]) == 0
+    assert "(6 tasks read back)" in capsys.readouterr().out
+    with open(tmp_path / "grid" / "grid.csv") as stream:
+        assert _timeless(csv.DictReader(stream)) == _timeless(grid)

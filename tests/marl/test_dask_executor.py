@@ -185,6 +185,43 @@ class RecordingDask(DaskExecutor):
         return super().run(calls, record)
 
 
+def scheduler_keys(cluster) -> set[str]:
+    """Every key the cluster's scheduler has seen."""
+    with Client(cluster, set_as_default=False) as client:
+        return set(client.run_on_scheduler(
+            lambda dask_scheduler: sorted({str(e[0]) for e in dask_scheduler.transition_log})))
+
+
+def _grid(path: Path) -> list[dict[str, str]]:
+    import csv
+
+    with path.open(newline="") as stream:
+        return [{k: v for k, v in row.items() if not k.startswith(("seconds", "steps_per"))}
+                for row in csv.DictReader(stream)]
+
+
+def test_compare_over_an_option_runs_on_the_scheduler_it_is_given(tmp_path, cluster, capsys):
+    """RUN-DASK-1: ``marl compare --vary gamma=0.8,0.9 --scheduler ADDRESS`` sends every task
+    to that cluster (the scheduler saw each key) and writes the grid a one-process run writes
+    (times aside); the values differ across the varied option, so equality is not vacuous."""
+    from marl.__main__ import main
+
+    argv = ["compare", "--game", "grid-game-1", "--learners", "friend-q,q-learning",
+            "--steps", "300", "--seeds", "2", "--vary", "gamma=0.8,0.9", "--no-plots",
+            "--no-progress"]
+    assert main([*argv, "--jobs", "1", "--out", str(tmp_path / "here")]) == 0
+    assert main([*argv, "--scheduler", cluster.scheduler_address,
+                 "--out", str(tmp_path / "there")]) == 0
+    keys = scheduler_keys(cluster)
+    for task in (f"gamma={g}/{learner}/seed-{s}" for g in (0.8, 0.9)
+                 for learner in ("friend-q", "q-learning") for s in (0, 1)):
+        assert any(k.startswith(f"{task}-") for k in keys), task
+    here, there = _grid(tmp_path / "here" / "grid.csv"), _grid(tmp_path / "there" / "grid.csv")
+    assert there == here and [r["gamma"] for r in here] == ["0.8", "0.8", "0.9", "0.9"]
+    assert here[0]["exact_value_A"] != here[2]["exact_value_A"]
+    assert "Dask dashboard" in capsys.readouterr().err
+
+
 # -- RUN-DASK-2: resume after an interrupted client ---------------------------------------------
 
 

@@ -399,3 +399,23 @@ def test_cli_reports_no_pure_equilibrium_of_scaled_pennies(
     (equilibrium,) = json.loads(capsys.readouterr().out)["equilibria"]
     assert equilibrium["strategies"] == [[0.5, 0.5], [0.5, 0.5]]
     assert equilibrium["gap"] <= 1e-6 * 2e-7
+
+
+def test_the_soccer_stage_game_of_tiny_payoffs_keeps_its_strict_equilibrium() -> None:
+    """VERIFY-2 on the stage game where the default soccer study's Q tables first changed when
+    the tolerances became relative to the payoff range (see proofs_notes/verification.md): team
+    B's Nash-Q stage game at state 256 in match 2, every payoff 0 but those of the joint action
+    ``(0, 0, 1)``, about 1.5e-7 for each robot. ``(0, 0, 1)`` is a strict pure equilibrium and
+    the only one of positive welfare, so its payoffs are the values, as for the game times 1e7.
+    Under the former absolute unit ``max(1, max |u|)`` every payoff looked tied with 0 and the
+    solver returned ``(0, 0, 0)`` with values 0: a profile whose gap, 1.49e-7, is the game's
+    whole range."""
+    payoffs = np.zeros((3, 3, 3, 3))
+    payoffs[:, 0, 0, 1] = [1.43029547e-07, 2.01836723e-07, 1.49432942e-07]
+    solution = WelfareNashStageSolver((3, 3, 3))(payoffs)
+    np.testing.assert_array_equal(solution.values, payoffs[:, 0, 0, 1])
+    assert solution.distribution[0, 0, 1] == 1.0
+    big = WelfareNashStageSolver((3, 3, 3))(1e7 * payoffs)
+    np.testing.assert_allclose(big.values / 1e7, solution.values, rtol=1e-12, atol=0)
+    assert nash_gap(NormalFormGame(payoffs), [np.eye(3)[0], np.eye(3)[0], np.eye(3)[0]]) >= (
+        payoffs[2, 0, 0, 1])

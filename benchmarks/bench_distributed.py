@@ -3,7 +3,7 @@
 Usage::
 
     .venv/bin/python benchmarks/bench_distributed.py
-    .venv/bin/python benchmarks/bench_distributed.py --tiny 100 --task-seconds 2.5 --tasks 8
+    .venv/bin/python benchmarks/bench_distributed.py --tiny 100 --seeds 8 --matches 3
 
 Part 1 runs ``--tiny`` tiny tasks (a 20 x 20 solve each) through the experiment engine on 2
 local processes and on a 2-worker Dask ``LocalCluster`` (started before the clock starts; its
@@ -11,10 +11,10 @@ start-up time is printed apart) and prints the wall time per task of each and th
 the Dask executor's overhead per task (target: under 50 ms). Both include the engine's atomic
 result writes.
 
-Part 2 runs ``--tasks`` CPU-bound tasks (a matrix compare batch: regret matching on Shapley's
-game, its length calibrated to ``--task-seconds`` of CPU time) on a 1-worker and on a 2-worker
-``LocalCluster`` in the same run and prints the speed-up (target: at least 1.8x). The machine
-may be shared, so it also prints the CPU time the tasks used and the cores they had on average
+Part 2 runs the soccer study of ``--seeds`` seeds of ``--matches`` matches (the default
+teams, no evaluation) on a 1-worker and on a 2-worker ``LocalCluster`` in the same run, checks
+that both write the same rows, and prints the speed-up (target: at least 1.8x). The machine may
+be shared, so it also prints the CPU time the workers used and the cores they had on average
 (CPU time / wall time): a speed-up below target with fewer than 2 cores in use means the
 machine was busy, not that the scheduler was slow.
 """
@@ -30,7 +30,6 @@ from typing import Any
 
 import numpy as np
 
-from marl.compare import _run_batch, load_game
 from marl.experiment import LocalProcesses, RunDirectory, Task, run_experiment
 from marl.experiment.dask import DaskExecutor
 
@@ -42,15 +41,6 @@ def tiny(task: Task, workdir: Path, resume: bool, report: Any) -> dict[str, floa
     rng = np.random.default_rng(task.seed)
     matrix = rng.standard_normal((20, 20)) + 20 * np.eye(20)
     return {"value": float(np.linalg.solve(matrix, rng.standard_normal(20)).sum())}
-
-
-def compare_batch(task: Task, workdir: Path, resume: bool, report: Any) -> dict[str, float]:
-    started = time.process_time()
-    _, game = load_game("shapley")
-    out = _run_batch(np.asarray(game.payoffs), "regret-matching", task.config["steps"],
-                     task.seed, [0], 3)
-    return {"nash_gap": float(np.asarray(out["nash_gap"])[0, -1]),
-            "cpu": time.process_time() - started}
 
 
 def timed_run(tasks: list[Task], function: Any, executor: Any, root: Path, name: str
@@ -85,31 +75,35 @@ def overhead(root: Path, count: int) -> None:
           f"{1e3 * OVERHEAD_TARGET:.0f} ms: {'met' if extra < OVERHEAD_TARGET else 'MISSED'}")
 
 
-def calibrate(seconds: float) -> int:
-    _, game = load_game("shapley")
-    steps = 2000
-    while True:
-        started = time.process_time()
-        _run_batch(np.asarray(game.payoffs), "regret-matching", steps, 0, [0], 3)
-        used = time.process_time() - started
-        if used > 0.3:
-            return max(1, int(steps * seconds / used))
-        steps *= 4
+def _children_cpu() -> float:
+    """User + system CPU seconds of the finished (reaped) child processes: the cluster's
+    nannies and, through them, its workers, once the run has closed the cluster."""
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
-def scaling(root: Path, count: int, seconds: float) -> None:
-    steps = calibrate(seconds)
-    tasks = [Task(key=f"seed-{s}", seed=s, config={"steps": steps}) for s in range(count)]
-    walls, cpus, values = {}, {}, {}
+def scaling(root: Path, seeds: int, matches: int) -> None:
+    from soccer.study import StudyConfig, run_study
+
+    config = StudyConfig(seeds=tuple(range(seeds)), matches=matches, eval_matches=0)
+    walls, cpus, rows = {}, {}, {}
     for workers in (1, 2):
         executor, _ = open_cluster(workers)
-        walls[workers], out = timed_run(tasks, compare_batch, executor, root, f"scale-{workers}")
-        cpus[workers] = sum(v["cpu"] for v in out.values())
-        values[workers] = {k: v["nash_gap"] for k, v in out.items()}
-    assert values[1] == values[2], "1 and 2 workers disagree"
+        before = _children_cpu()
+        started = time.perf_counter()
+        run_study(config, root / f"scale-{workers}", executor=executor)
+        walls[workers] = time.perf_counter() - started
+        folder = root / f"scale-{workers}"
+        text = (folder / "matches.csv").read_text().splitlines()
+        wall_column = text[0].split(",").index("wall_time")
+        rows[workers] = [",".join(c for k, c in enumerate(line.split(",")) if k != wall_column)
+                         for line in text]
+        cpus[workers] = _children_cpu() - before  # the run closed the cluster
+    assert rows[1] == rows[2], "1 and 2 workers wrote different rows"
     speedup = walls[1] / walls[2]
-    print(f"part 2: {count} tasks of {steps} regret-matching steps "
-          f"(~{seconds:g} s of CPU each)")
+    print(f"part 2: the soccer study, {seeds} seeds of {matches} matches")
     for workers in (1, 2):
         print(f"  {workers} worker{'s' if workers > 1 else ' '}  wall {walls[workers]:6.2f} s, "
               f"CPU {cpus[workers]:6.2f} s, cores in use {cpus[workers] / walls[workers]:.2f}")
@@ -120,14 +114,13 @@ def scaling(root: Path, count: int, seconds: float) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tiny", type=int, default=100, help="tiny tasks in part 1")
-    parser.add_argument("--tasks", type=int, default=8, help="CPU-bound tasks in part 2")
-    parser.add_argument("--task-seconds", type=float, default=2.5,
-                        help="CPU seconds of each part-2 task")
+    parser.add_argument("--seeds", type=int, default=8, help="study seeds in part 2")
+    parser.add_argument("--matches", type=int, default=3, help="matches per seed in part 2")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as folder:
         root = Path(folder)
         overhead(root, args.tiny)
-        scaling(root, args.tasks, args.task_seconds)
+        scaling(root, args.seeds, args.matches)
     return 0
 
 

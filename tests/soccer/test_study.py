@@ -360,8 +360,8 @@ def test_cli_default_study_and_distinct_default_folders(
 
 def test_default_study_gives_the_documented_rows(tmp_path: Path) -> None:
     """CASE-STUDY-6: the default study's first two matches are, bit for bit, the first two rows
-    of docs/figures/case_study_matches.csv (every documented column but wall_time; the
-    convergence measures are later columns); a match's rows do not depend on the number of
+    of docs/figures/case_study_matches.csv (every column but wall_time, the convergence
+    measures included); a match's rows do not depend on the number of
     matches or on the evaluation. The default teams are the paper's pair, given explicitly here
     as specs too.
 
@@ -372,7 +372,7 @@ def test_default_study_gives_the_documented_rows(tmp_path: Path) -> None:
     run_study(config, tmp_path / "run")
     documented = _rows(ROOT / "docs" / "figures" / "case_study_matches.csv")[:2]
     columns = list(documented[0])
-    assert set(columns) < set(ROW_FIELDS)
+    assert set(columns) == set(ROW_FIELDS)
     got = [{c: r[c] for c in columns} for r in _rows(tmp_path / "run" / "matches.csv")]
     assert _without_wall_time(got) == _without_wall_time(documented)
 

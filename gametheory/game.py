@@ -25,11 +25,19 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from gametheory._game_checks import (
+    check_action_labels,
+    check_distribution,
+    check_payoff_values,
+    check_player_labels,
+    readonly,
+    real_array,
+)
 from gametheory.arrays import FloatArray as FloatArray
 from gametheory.errors import InvalidGameError, InvalidStrategyError
-from gametheory.tolerances import MAX_PAYOFF, PROBABILITY_TOL
+from gametheory.tolerances import payoff_unit
 
 __all__ = [
     "NormalFormGame",
@@ -40,30 +48,6 @@ __all__ = [
 ]
 
 Profile = tuple[FloatArray, ...]
-
-
-def _readonly(array: NDArray[Any]) -> NDArray[Any]:
-    array.setflags(write=False)
-    return array
-
-
-def _first_bad_index(mask: NDArray[np.bool_]) -> tuple[int, ...]:
-    return tuple(int(k) for k in np.argwhere(mask)[0])
-
-
-def _real_array(values: ArrayLike, name: str, error: type[Exception]) -> FloatArray:
-    """``values`` as a new float64 array; complex input is refused, never truncated."""
-    try:
-        raw = np.asarray(values)
-    except (TypeError, ValueError):
-        raw = np.empty(0)  # ragged input: the float conversion below gives the message
-    if raw.dtype.kind == "c":
-        imaginary = raw.imag != 0
-        where = f" at index {_first_bad_index(imaginary)}" if imaginary.any() else ""
-        raise error(f"`{name}` must be real numbers; got complex dtype {raw.dtype}{where}")
-    if raw.dtype.kind == "O" and any(isinstance(v, complex | np.complexfloating) for v in raw.flat):
-        raise error(f"`{name}` must be real numbers; got a complex entry")
-    return np.array(values, dtype=np.float64)
 
 
 class NormalFormGame:
@@ -99,11 +83,13 @@ class NormalFormGame:
     gametheory.errors.InvalidGameError: `payoffs` must be real numbers; got complex dtype ...
     """
 
-    __slots__ = ("_payoffs", "_player_labels", "_action_labels")
+    __slots__ = ("_payoffs", "_scale", "_unit", "_player_labels", "_action_labels")
 
     _payoffs: FloatArray
-    _player_labels: tuple[str, ...]
-    _action_labels: tuple[tuple[str, ...], ...]
+    _scale: float
+    _unit: float | None
+    _player_labels: tuple[str, ...] | None
+    _action_labels: tuple[tuple[str, ...], ...] | None
 
     def __init__(
         self,
@@ -113,7 +99,7 @@ class NormalFormGame:
         action_labels: Sequence[Sequence[str]] | None = None,
     ) -> None:
         try:
-            array = _real_array(payoffs, "payoffs", InvalidGameError)
+            array = real_array(payoffs, "payoffs", InvalidGameError)
         except (TypeError, ValueError) as exc:
             if isinstance(exc, InvalidGameError):
                 raise
@@ -136,21 +122,26 @@ class NormalFormGame:
             raise InvalidGameError(
                 f"every player needs at least one action; got action counts {array.shape[1:]}"
             )
-        finite = np.isfinite(array)
-        if not finite.all():
-            index = _first_bad_index(~finite)
-            raise InvalidGameError(f"`payoffs` must be finite; got {array[index]} at index {index}")
-        huge = np.abs(array) > MAX_PAYOFF
-        if huge.any():
-            index = _first_bad_index(huge)
-            raise InvalidGameError(
-                f"`payoffs` must be at most {MAX_PAYOFF:g} in absolute value (larger ones overflow "
-                f"in payoff differences and sums); got {array[index]:g} at index {index}; divide "
-                f"all payoffs by a common factor, which changes no equilibrium"
-            )
-        object.__setattr__(self, "_payoffs", _readonly(array))
-        object.__setattr__(self, "_player_labels", self._check_player_labels(player_labels))
-        object.__setattr__(self, "_action_labels", self._check_action_labels(action_labels))
+        self._set(array, check_payoff_values(array), player_labels, action_labels)
+
+    def _set(
+        self,
+        array: FloatArray,
+        largest: float,
+        player_labels: Sequence[str] | None,
+        action_labels: Sequence[Sequence[str]] | None,
+    ) -> None:
+        """Store a payoff tensor already checked (shape, finite, bounded) and its labels."""
+        object.__setattr__(self, "_payoffs", readonly(array))
+        object.__setattr__(self, "_scale", largest)
+        object.__setattr__(self, "_unit", None)
+        # Default labels (None) are spelled out on access: most games never need them.
+        if player_labels is not None:
+            player_labels = check_player_labels(player_labels, array.shape[0])
+        if action_labels is not None:
+            action_labels = check_action_labels(action_labels, array.shape[1:])
+        object.__setattr__(self, "_player_labels", player_labels)
+        object.__setattr__(self, "_action_labels", action_labels)
 
     # -- constructors -------------------------------------------------------------------------
 
@@ -171,8 +162,18 @@ class NormalFormGame:
         >>> g.payoffs[1].tolist()
         [[1.0, 0.0], [0.0, 2.0]]
         """
-        a = _real_array(row_payoffs, "row_payoffs", InvalidGameError)
-        b = _real_array(column_payoffs, "column_payoffs", InvalidGameError)
+        if (
+            isinstance(row_payoffs, np.ndarray)
+            and isinstance(column_payoffs, np.ndarray)
+            and row_payoffs.ndim == 2
+            and row_payoffs.shape == column_payoffs.shape
+            and row_payoffs.dtype.kind in "fiu"
+            and column_payoffs.dtype.kind in "fiu"
+        ):  # real matrices of one shape: copied straight into the tensor
+            a, b = row_payoffs, column_payoffs
+        else:
+            a = real_array(row_payoffs, "row_payoffs", InvalidGameError)
+            b = real_array(column_payoffs, "column_payoffs", InvalidGameError)
         if a.ndim != 2 or b.ndim != 2:
             raise InvalidGameError(
                 f"`row_payoffs` and `column_payoffs` must be matrices; got shapes {a.shape} "
@@ -183,7 +184,16 @@ class NormalFormGame:
                 f"`row_payoffs` and `column_payoffs` must have the same shape; got {a.shape} "
                 f"and {b.shape}"
             )
-        return cls(np.stack([a, b]), player_labels=player_labels, action_labels=action_labels)
+        if a.size == 0:
+            raise InvalidGameError(
+                f"every player needs at least one action; got action counts {a.shape}"
+            )
+        payoffs = np.empty((2, *a.shape))
+        payoffs[0], payoffs[1] = a, b
+        # The tensor is new and its shape right by construction: only its entries are checked.
+        game = cls.__new__(cls)
+        game._set(payoffs, check_payoff_values(payoffs), player_labels, action_labels)
+        return game
 
     @classmethod
     def zero_sum(
@@ -200,7 +210,7 @@ class NormalFormGame:
         >>> NormalFormGame.zero_sum([[0, 1]]).payoffs[1].tolist()
         [[-0.0, -1.0]]
         """
-        a = _real_array(row_payoffs, "row_payoffs", InvalidGameError)
+        a = real_array(row_payoffs, "row_payoffs", InvalidGameError)
         return cls.from_bimatrix(a, -a, player_labels=player_labels, action_labels=action_labels)
 
     # -- basic properties ---------------------------------------------------------------------
@@ -228,17 +238,34 @@ class NormalFormGame:
     @property
     def player_labels(self) -> tuple[str, ...]:
         """Names of the players (``"0"``, ``"1"``, ... unless given)."""
+        if self._player_labels is None:
+            return check_player_labels(None, self.n_players)
         return self._player_labels
 
     @property
     def action_labels(self) -> tuple[tuple[str, ...], ...]:
         """Names of each player's actions (``"0"``, ``"1"``, ... unless given)."""
+        if self._action_labels is None:
+            return check_action_labels(None, self.shape)
         return self._action_labels
 
     @property
     def payoff_scale(self) -> float:
         """The largest absolute payoff ``M``; tolerances: :func:`~gametheory.tolerances.scaled`."""
-        return float(np.max(np.abs(self._payoffs)))
+        return self._scale
+
+    def _payoff_unit(self) -> float:
+        """:func:`~gametheory.tolerances.payoff_unit` of the payoffs, kept after the first call
+        (the game is immutable); every two-player verification scales its bound by it."""
+        if self._unit is None:
+            object.__setattr__(self, "_unit", payoff_unit(self._payoffs))
+        return self._unit  # type: ignore[return-value]
+
+    def _remember_unit(self, unit: float) -> None:
+        """Keep ``unit``, computed elsewhere as :func:`~gametheory.tolerances.payoff_unit` of
+        these payoffs (the two-player verification kernel does), for later calls."""
+        if self._unit is None:
+            object.__setattr__(self, "_unit", float(unit))
 
     def payoff_range(self, player: int | None = None) -> float:
         """``max - min`` of one player's payoffs, or the largest over players (``Delta``).
@@ -383,7 +410,7 @@ class NormalFormGame:
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         # Pickling goes through the validating constructor (games cross process boundaries in
         # parallel jobs); the default protocol would need __setattr__.
-        return (_rebuild, (np.array(self._payoffs), self._player_labels, self._action_labels))
+        return (_rebuild, (np.array(self._payoffs), self.player_labels, self.action_labels))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, NormalFormGame):
@@ -391,12 +418,12 @@ class NormalFormGame:
         return (
             self._payoffs.shape == other._payoffs.shape
             and bool(np.array_equal(self._payoffs, other._payoffs))
-            and self._player_labels == other._player_labels
-            and self._action_labels == other._action_labels
+            and self.player_labels == other.player_labels
+            and self.action_labels == other.action_labels
         )
 
     def __hash__(self) -> int:
-        return hash((self._payoffs.shape, self._payoffs.tobytes(), self._player_labels))
+        return hash((self._payoffs.shape, self._payoffs.tobytes(), self.player_labels))
 
     def __repr__(self) -> str:
         shape = "x".join(str(m) for m in self.shape)
@@ -413,57 +440,7 @@ class NormalFormGame:
 
     @staticmethod
     def _check_distribution(values: ArrayLike, shape: tuple[int, ...], name: str) -> FloatArray:
-        try:
-            array = _real_array(values, name, InvalidStrategyError)
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, InvalidStrategyError):
-                raise
-            raise InvalidStrategyError(
-                f"`{name}` must be numeric with shape {shape}; got {values!r}"
-            ) from None
-        if array.shape != shape:
-            raise InvalidStrategyError(f"`{name}` must have shape {shape}; got {array.shape}")
-        finite = np.isfinite(array)
-        if not finite.all():
-            index = _first_bad_index(~finite)
-            raise InvalidStrategyError(f"`{name}` must be finite; got {array[index]} at {index}")
-        if array.min() < -PROBABILITY_TOL:
-            index = _first_bad_index(array < -PROBABILITY_TOL)
-            raise InvalidStrategyError(
-                f"`{name}` must be non-negative; got {array[index]:g} at {index}"
-            )
-        total = float(array.sum())
-        if abs(total - 1.0) > PROBABILITY_TOL * max(1, array.size):
-            raise InvalidStrategyError(f"`{name}` must sum to 1; got sum {total:.12g}")
-        return array
-
-    def _check_player_labels(self, labels: Sequence[str] | None) -> tuple[str, ...]:
-        if labels is None:
-            return tuple(str(i) for i in range(self.n_players))
-        result = tuple(labels)
-        if len(result) != self.n_players or not all(isinstance(s, str) for s in result):
-            raise InvalidGameError(
-                f"`player_labels` must be {self.n_players} strings; got {labels!r}"
-            )
-        return result
-
-    def _check_action_labels(
-        self, labels: Sequence[Sequence[str]] | None
-    ) -> tuple[tuple[str, ...], ...]:
-        if labels is None:
-            return tuple(tuple(str(a) for a in range(m)) for m in self.shape)
-        result = tuple(tuple(names) for names in labels)
-        if len(result) != self.n_players:
-            raise InvalidGameError(
-                f"`action_labels` must hold one sequence per player ({self.n_players}); "
-                f"got {len(result)}"
-            )
-        for i, (names, m) in enumerate(zip(result, self.shape, strict=True)):
-            if len(names) != m or not all(isinstance(s, str) for s in names):
-                raise InvalidGameError(
-                    f"`action_labels[{i}]` must be {m} strings; got {list(names)!r}"
-                )
-        return result
+        return check_distribution(values, shape, name)
 
 
 def _rebuild(

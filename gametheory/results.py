@@ -3,7 +3,9 @@
 A solver never returns a profile it has not re-checked: :func:`verified_nash_result` recomputes
 the Nash gap of every candidate in numpy and keeps only those within tolerance; candidates that
 fail are counted in the message, and a result with no surviving equilibrium has status
-``NOT_FOUND`` (or the status the solver reported), never ``SUCCESS``.
+``NOT_FOUND`` (or the status the solver reported), never ``SUCCESS``. The two-player solvers
+verify their stacked candidates in one compiled pass instead (:func:`verify_bimatrix`, the same
+checks; proofs_notes/verification.md, VERIFY-3) and wrap them with :func:`bimatrix_result`.
 
 Examples
 --------
@@ -24,11 +26,11 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from gametheory.errors import GameTheoryError
 from gametheory.game import FloatArray, NormalFormGame, Profile
-from gametheory.tolerances import scaled
+from gametheory.tolerances import EQUILIBRIUM_TOL, relative_tol
 
 __all__ = [
     "CorrelatedResult",
@@ -36,7 +38,9 @@ __all__ = [
     "NashResult",
     "Status",
     "ZeroSumResult",
+    "bimatrix_result",
     "verified_nash_result",
+    "verify_bimatrix",
 ]
 
 
@@ -143,6 +147,90 @@ def _same_profile(a: Profile, b: Profile, atol: float) -> bool:
     return all(float(np.max(np.abs(x - y))) <= atol for x, y in zip(a, b, strict=True))
 
 
+#: Two kept candidates closer than this in every coordinate are one equilibrium.
+_SAME_TOL = 1e-9
+
+Verified = tuple[FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.int8], float]
+
+
+def verify_bimatrix(
+    game: NormalFormGame,
+    xs: FloatArray,
+    ys: FloatArray,
+    *,
+    tol: float | None = None,
+    deduplicate: bool = True,
+) -> Verified:
+    """The verification of :func:`verified_nash_result` for a two-player game, in arrays.
+
+    ``xs`` ``(K, m)`` and ``ys`` ``(K, n)`` hold the candidates' strategies. Returns the
+    normalised strategies, the payoffs ``(K, 2)``, the Nash gaps, the verdicts
+    (``_bimatrix_gap.KEPT``, ``REJECTED`` or ``DUPLICATE``) and the bound
+    ``scaled(tol, game.payoffs)``, from one compiled call
+    (:func:`gametheory._bimatrix_gap.verify_bimatrix`), which also computes the game's payoff
+    unit the first time; the game keeps it for later verifications.
+    """
+    from gametheory import _bimatrix_gap as gate  # loads numba only when first needed
+
+    known = game._unit
+    out_x, out_y, values, gaps, verdict, bound, unit = gate.verify_bimatrix(
+        game.payoffs,
+        np.ascontiguousarray(xs, dtype=np.float64),
+        np.ascontiguousarray(ys, dtype=np.float64),
+        EQUILIBRIUM_TOL if tol is None else relative_tol(tol),
+        -1.0 if known is None else known,
+        deduplicate,
+        _SAME_TOL,
+    )
+    if known is None:
+        game._remember_unit(unit)
+    return out_x, out_y, values, gaps, verdict, bound
+
+
+def bimatrix_result(
+    verified: Verified,
+    *,
+    method: str,
+    solver: str,
+    status_if_empty: Status = Status.NOT_FOUND,
+    message: str = "",
+    rejected: int = 0,
+) -> NashResult:
+    """The :class:`NashResult` of the output of :func:`verify_bimatrix`.
+
+    The kept strategies and payoffs are read-only rows of one read-only array each, so an
+    equilibrium costs no copy. ``rejected`` adds candidates refused before verification.
+    """
+    out_x, out_y, payoffs, gaps, verdict, bound = verified
+    for array in (out_x, out_y, payoffs):
+        array.setflags(write=False)
+    codes = verdict.tolist()
+    gap_list = gaps.tolist()
+    equilibria = tuple(
+        Equilibrium((out_x[k], out_y[k]), payoffs[k], gap_list[k])
+        for k, code in enumerate(codes)
+        if code == 0
+    )
+    rejected += codes.count(1)
+    return _result(equilibria, rejected, bound, method, solver, status_if_empty, message)
+
+
+def _result(
+    equilibria: tuple[Equilibrium, ...],
+    rejected: int,
+    bound: float,
+    method: str,
+    solver: str,
+    status_if_empty: Status,
+    message: str,
+) -> NashResult:
+    notes = [message] if message else []
+    if rejected:
+        notes.append(f"{rejected} candidate(s) failed verification (gap above {bound:.3g})")
+    status = Status.SUCCESS if equilibria else status_if_empty
+    return NashResult(status, method, solver, equilibria, "; ".join(notes), rejected)
+
+
 def verified_nash_result(
     game: NormalFormGame,
     candidates: Iterable[Sequence[ArrayLike]],
@@ -161,7 +249,7 @@ def verified_nash_result(
     :func:`~gametheory.tolerances.scaled` ``(tol, game.payoffs)``, relative to the payoff range.
     Duplicates (equal to within ``1e-9``) are dropped.
     """
-    bound = scaled(tol, game.payoffs)
+    bound = relative_tol(tol) * game._payoff_unit()  # scaled(tol, game.payoffs), kept
     kept: list[Equilibrium] = []
     rejected = 0
     for candidate in candidates:
@@ -183,11 +271,7 @@ def verified_nash_result(
             rejected += 1
             continue
         profile = tuple(_frozen(s) for s in profile)
-        if deduplicate and any(_same_profile(profile, e.strategies, 1e-9) for e in kept):
+        if deduplicate and any(_same_profile(profile, e.strategies, _SAME_TOL) for e in kept):
             continue
         kept.append(Equilibrium(profile, _frozen(payoffs), gap))
-    notes = [message] if message else []
-    if rejected:
-        notes.append(f"{rejected} candidate(s) failed verification (gap above {bound:.3g})")
-    status = Status.SUCCESS if kept else status_if_empty
-    return NashResult(status, method, solver, tuple(kept), "; ".join(notes), rejected)
+    return _result(tuple(kept), rejected, bound, method, solver, status_if_empty, message)

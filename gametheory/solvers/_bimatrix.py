@@ -8,7 +8,7 @@ from gametheory.errors import InvalidGameError, NotApplicableError
 from gametheory.game import FloatArray, NormalFormGame
 from gametheory.tolerances import SUPPORT_TOL
 
-__all__ = ["bimatrix", "degeneracy_cause", "positive_bimatrix"]
+__all__ = ["bimatrix", "degeneracy_cause", "positive_bimatrix", "positive_matrices"]
 
 
 def bimatrix(game: NormalFormGame, method: str) -> tuple[FloatArray, FloatArray]:
@@ -35,7 +35,12 @@ def positive_bimatrix(game: NormalFormGame, method: str) -> tuple[FloatArray, Fl
     scale keeps pivoting well conditioned and leaves the equilibria unchanged (a positive affine
     change of each player's payoffs). Returns the matrices and the scale used.
     """
-    a, b = bimatrix(game, method)
+    return positive_matrices(*bimatrix(game, method))
+
+
+def positive_matrices(a: FloatArray, b: FloatArray) -> tuple[FloatArray, FloatArray, float]:
+    """:func:`positive_bimatrix` of the matrices themselves (``_kernels.positive_into`` does
+    the same operations in the compiled solvers)."""
     span = max(float(a.max() - a.min()), float(b.max() - b.min()))
     scale = 1.0 / span if span > 0.0 else 1.0
     return (a - a.min()) * scale + 1.0, (b - b.min()) * scale + 1.0, scale

@@ -5,7 +5,10 @@ operations (slower by a factor of 5 to 50 on the benchmark games); the tests com
 The kernels are compiled on first use and cached on disk (:func:`gametheory._jit.njit`), so the
 compile cost (about 10 to 30 seconds for all kernels on a busy two-core machine) is paid once
 per checkout; later processes load them in about a second. The simplex of the minimax LP lives
-in :mod:`gametheory.solvers._dense_simplex`.
+in :mod:`gametheory.solvers._dense_simplex`, the block solves of vertex enumeration in
+:mod:`gametheory.solvers._vertex_kernels`. :func:`lemke_howson_solve` is a whole Lemke-Howson
+solve in one call (payoffs moved into ``[1, 2]`` by :func:`positive_into`, the tableaux, the
+path and the normalised end point), so a solve crosses into compiled code once.
 
 All kernels work on dense tableaux whose last column is the right-hand side and use the
 lexicographic ratio test with the columns of the initial slack basis as the tie-breaking
@@ -23,9 +26,10 @@ from gametheory._jit import njit as _jit
 __all__ = [
     "expand_compact",
     "hash_slot",
-    "rehashed",
-    "solve_regular_blocks",
     "lemke_howson_path",
+    "lemke_howson_solve",
+    "positive_into",
+    "rehashed",
 ]
 
 
@@ -252,84 +256,76 @@ def rehashed(table: Any, size: int) -> Any:
 
 
 @_jit
-def solve_regular_blocks(blocks: Any, tol: float) -> Any:
-    """Solve ``block @ y = 1`` for each regular ``k x k`` block of ``blocks`` ``(V, k, k)``.
+def positive_into(a: Any, b: Any, shifted_a: Any, shifted_b: Any) -> None:
+    """``_bimatrix.positive_bimatrix`` into preallocated arrays: ``A, B`` moved into ``[1, 2]``
+    by a common scale (the same floating-point operations, so the same matrices)."""
+    m, n = a.shape
+    a_low = a[0, 0]
+    a_high = a[0, 0]
+    b_low = b[0, 0]
+    b_high = b[0, 0]
+    for i in range(m):
+        for j in range(n):
+            a_low = min(a_low, a[i, j])
+            a_high = max(a_high, a[i, j])
+            b_low = min(b_low, b[i, j])
+            b_high = max(b_high, b[i, j])
+    span = max(a_high - a_low, b_high - b_low)
+    scale = 1.0 / span if span > 0.0 else 1.0
+    for i in range(m):
+        for j in range(n):
+            shifted_a[i, j] = (a[i, j] - a_low) * scale + 1.0
+            shifted_b[i, j] = (b[i, j] - b_low) * scale + 1.0
 
-    A block is regular when its 1-norm condition number ``||M||_1 ||M^-1||_1`` is at most
-    ``1 / tol``; ``M^-1`` is formed column by column from an LU factorisation with complete
-    pivoting, so a rank-deficient block (a zero Schur complement, or pivots so small that the
-    inverse overflows) is never regular. Returns the solutions ``(V, k)`` (zero for irregular
-    blocks) and the regularity flags ``(V,)``; ``numpy.linalg.cond(blocks, 1)`` decides the same.
+
+@_jit
+def lemke_howson_solve(a: Any, b: Any, initial_label: int, max_pivots: int) -> Any:
+    """The whole Lemke-Howson solve of the game ``(a, b)`` (any finite payoffs) in one call.
+
+    Moves the payoffs into ``[1, 2]``, builds the tableaux of ``lemke_howson._tableaux``, runs
+    :func:`lemke_howson_path` and reads the normalised strategies off the final bases. Returns
+    ``(x, y, pivots)``; ``pivots`` is ``-1`` for an unbounded ray, ``-2`` at the pivot limit and
+    ``-3`` when the end point has a zero strategy (numerical failure).
     """
-    count = blocks.shape[0]
-    k = blocks.shape[1]
-    solutions = np.zeros((count, k))
-    regular = np.zeros(count, dtype=np.bool_)
-    lu = np.empty((k, k))
-    row_of = np.empty(k, dtype=np.int64)
-    column_of = np.empty(k, dtype=np.int64)
-    work = np.empty(k)
-    for b in range(count):
-        norm = 0.0
-        for j in range(k):
-            total = 0.0
-            for i in range(k):
-                total += abs(blocks[b, i, j])
-            norm = max(norm, total)
-        for i in range(k):
-            row_of[i] = i
-            column_of[i] = i
-            for j in range(k):
-                lu[i, j] = blocks[b, i, j]
-        full_rank = True
-        for t in range(k):
-            best = -1.0
-            pivot_row = t
-            pivot_column = t
-            for i in range(t, k):
-                for j in range(t, k):
-                    if abs(lu[i, j]) > best:
-                        best = abs(lu[i, j])
-                        pivot_row = i
-                        pivot_column = j
-            if not best > 0.0:  # the Schur complement vanishes: rank t < k
-                full_rank = False
-                break
-            for j in range(k):
-                lu[t, j], lu[pivot_row, j] = lu[pivot_row, j], lu[t, j]
-            row_of[t], row_of[pivot_row] = row_of[pivot_row], row_of[t]
-            for i in range(k):
-                lu[i, t], lu[i, pivot_column] = lu[i, pivot_column], lu[i, t]
-            column_of[t], column_of[pivot_column] = column_of[pivot_column], column_of[t]
-            for i in range(t + 1, k):
-                factor = lu[i, t] / lu[t, t]
-                lu[i, t] = factor
-                for j in range(t + 1, k):
-                    lu[i, j] -= factor * lu[t, j]
-        if not full_rank:
-            continue
-        # Column c of M^-1 (up to the column order), then the solution itself (c == k).
-        inverse_norm = 0.0
-        for c in range(k + 1):
-            for i in range(k):
-                work[i] = 1.0 if c == k or row_of[i] == c else 0.0
-            for i in range(k):
-                for j in range(i):
-                    work[i] -= lu[i, j] * work[j]
-            for i in range(k - 1, -1, -1):
-                for j in range(i + 1, k):
-                    work[i] -= lu[i, j] * work[j]
-                work[i] /= lu[i, i]
-            if c < k:
-                total = 0.0
-                for i in range(k):
-                    total += abs(work[i])
-                inverse_norm = max(inverse_norm, total)
-            elif norm * inverse_norm * tol <= 1.0:  # false for inf and nan too
-                regular[b] = True
-                for i in range(k):
-                    solutions[b, column_of[i]] = work[i]
-    return solutions, regular
+    m, n = a.shape
+    shifted_a = np.empty((m, n))
+    shifted_b = np.empty((m, n))
+    positive_into(a, b, shifted_a, shifted_b)
+    width = m + n + 1
+    row_tableau = np.zeros((n, width))
+    column_tableau = np.zeros((m, width))
+    for j in range(n):
+        for i in range(m):
+            row_tableau[j, i] = shifted_b[i, j]
+        row_tableau[j, m + j] = 1.0
+        row_tableau[j, width - 1] = 1.0
+    for i in range(m):
+        column_tableau[i, i] = 1.0
+        for j in range(n):
+            column_tableau[i, m + j] = shifted_a[i, j]
+        column_tableau[i, width - 1] = 1.0
+    row_basis, column_basis, pivots = lemke_howson_path(
+        row_tableau, column_tableau, initial_label, max_pivots
+    )
+    x = np.zeros(m)
+    y = np.zeros(n)
+    if pivots < 0:
+        return x, y, pivots
+    for r in range(n):
+        if row_basis[r] < m:
+            x[row_basis[r]] = max(row_tableau[r, width - 1], 0.0)
+    for r in range(m):
+        if column_basis[r] >= m:
+            y[column_basis[r] - m] = max(column_tableau[r, width - 1], 0.0)
+    x_total = x.sum()
+    y_total = y.sum()
+    if not (x_total > 0.0 and y_total > 0.0):
+        return x, y, -3
+    for i in range(m):
+        x[i] /= x_total
+    for j in range(n):
+        y[j] /= y_total
+    return x, y, pivots
 
 
 @_jit

@@ -20,9 +20,11 @@ complementary pivoting:
 The lexicographic rule makes the path well defined on degenerate games as well (it follows the
 path of a perturbed nondegenerate game), so it never cycles. The number of pivots is usually
 small on random games but exponential in the worst case (Savani & von Stengel 2006); pivots
-beyond ``max_pivots`` give status ``ITERATION_LIMIT``. The pivots run in a compiled kernel
-(``_kernels.lemke_howson_path``); ``_path_numpy`` is its numpy twin, which the tests compare
-with it.
+beyond ``max_pivots`` give status ``ITERATION_LIMIT``. The whole solve (payoffs moved into
+``[1, 2]``, tableaux, pivots, end point) is one compiled call (``_kernels.lemke_howson_solve``)
+and the answer is verified by the compiled two-player gate
+(:func:`~gametheory.results.verify_bimatrix`); ``_run(..., compiled=False)`` is its numpy
+twin, which the tests compare with it.
 
 Examples
 --------
@@ -41,9 +43,9 @@ from numpy.typing import NDArray
 
 from gametheory.errors import GameTheoryError
 from gametheory.game import FloatArray, NormalFormGame
-from gametheory.results import NashResult, Status, verified_nash_result
+from gametheory.results import NashResult, Status, bimatrix_result, verify_bimatrix
 from gametheory.solvers import _kernels
-from gametheory.solvers._bimatrix import positive_bimatrix
+from gametheory.solvers._bimatrix import bimatrix, positive_matrices
 from gametheory.solvers._pivot import lex_min_ratio_row, pivot
 
 __all__ = ["InvalidLabelError", "lemke_howson", "lemke_howson_all"]
@@ -92,14 +94,22 @@ def _path_numpy(
 
 
 def _run(
-    a: FloatArray, b: FloatArray, label: int, max_pivots: int
+    a: FloatArray, b: FloatArray, label: int, max_pivots: int, *, compiled: bool = True
 ) -> tuple[tuple[FloatArray, FloatArray] | None, int]:
-    """The normalised equilibrium reached from ``label`` (or ``None``) and the pivot count."""
+    """The normalised equilibrium reached from ``label`` (or ``None``) and the pivot count.
+
+    ``a`` and ``b`` are the game's own payoffs (any finite values); they are moved into
+    ``[1, 2]`` here, inside the one compiled call ``_kernels.lemke_howson_solve``
+    (``compiled=False``: the numpy twin, for the tests). The count is ``-1`` for an unbounded
+    ray, ``-2`` at the pivot limit, ``-3`` for a zero strategy at the end.
+    """
+    if compiled:
+        x, y, pivots = _kernels.lemke_howson_solve(a, b, label, max_pivots)
+        return (None if pivots < 0 else (x, y)), int(pivots)
     m, n = a.shape
-    row_tableau, column_tableau = _tableaux(a, b)
-    row_basis, column_basis, pivots = _kernels.lemke_howson_path(
-        row_tableau, column_tableau, label, max_pivots
-    )
+    shifted_a, shifted_b, _ = positive_matrices(a, b)
+    row_tableau, column_tableau = _tableaux(shifted_a, shifted_b)
+    row_basis, column_basis, pivots = _path_numpy(row_tableau, column_tableau, label, max_pivots)
     if pivots < 0:
         return None, int(pivots)
     x, y = np.zeros(m), np.zeros(n)
@@ -109,8 +119,14 @@ def _run(
     y[column_basis[in_y] - m] = column_tableau[in_y, -1]
     x, y = np.clip(x, 0.0, None), np.clip(y, 0.0, None)
     if x.sum() <= 0.0 or y.sum() <= 0.0:
-        return None, int(pivots)
+        return None, -3
     return (x / x.sum(), y / y.sum()), int(pivots)
+
+
+_FAILURES = {
+    -1: "the path ended on an unbounded ray (numerical failure)",
+    -3: "the path ended at a zero strategy (numerical failure)",
+}
 
 
 def _check_label(label: object, total: int) -> int:
@@ -178,34 +194,23 @@ def lemke_howson(
     gametheory.solvers.lemke_howson.InvalidLabelError: `initial_label` must be in 0..4 (the row
     player's actions, then the column player's); got 5
     """
-    a, b, _ = positive_bimatrix(game, _METHOD)
+    a, b = bimatrix(game, _METHOD)
     m, n = a.shape
     label = _check_label(initial_label, m + n)
     limit = _max_pivots(m, n, max_pivots)
     found, pivots = _run(a, b, label, limit)
+    status = Status.NOT_FOUND
     if found is None:
-        status = Status.ITERATION_LIMIT if pivots == -2 else Status.NOT_FOUND
-        note = (
-            f"no equilibrium within {limit} pivots"
-            if pivots == -2
-            else "the path ended on an unbounded ray (numerical failure)"
-        )
-        return verified_nash_result(
-            game,
-            [],
-            method=_METHOD,
-            solver=_solver(),
-            tol=tol,
-            status_if_empty=status,
-            message=note,
-        )
-    return verified_nash_result(
-        game,
-        [found],
-        method=_METHOD,
-        solver=_solver(),
-        tol=tol,
-        message=f"label {label}, {pivots} pivots",
+        if pivots == -2:
+            status = Status.ITERATION_LIMIT
+        message = f"no equilibrium within {limit} pivots" if pivots == -2 else _FAILURES[pivots]
+        xs, ys = np.empty((0, m)), np.empty((0, n))
+    else:
+        message = f"label {label}, {pivots} pivots"
+        xs, ys = found[0][None], found[1][None]
+    verified = verify_bimatrix(game, xs, ys, tol=tol, deduplicate=False)
+    return bimatrix_result(
+        verified, method=_METHOD, solver=_solver(), status_if_empty=status, message=message
     )
 
 
@@ -226,21 +231,21 @@ def lemke_howson_all(
     >>> [s.tolist() for s in lemke_howson_all(pennies).equilibrium.strategies]
     [[0.5, 0.5], [0.5, 0.5]]
     """
-    a, b, _ = positive_bimatrix(game, _METHOD)
+    a, b = bimatrix(game, _METHOD)
     m, n = a.shape
     limit = _max_pivots(m, n, max_pivots)
-    candidates = []
+    xs, ys = [np.empty((0, m))], [np.empty((0, n))]
     failures = 0
     for label in range(m + n):
         found, _ = _run(a, b, label, limit)
         if found is None:
             failures += 1
         else:
-            candidates.append(found)
+            xs.append(found[0][None])
+            ys.append(found[1][None])
     note = f"{failures} of {m + n} paths failed" if failures else f"{m + n} paths"
-    return verified_nash_result(
-        game, candidates, method=_METHOD, solver=_solver(), tol=tol, message=note
-    )
+    verified = verify_bimatrix(game, np.concatenate(xs), np.concatenate(ys), tol=tol)
+    return bimatrix_result(verified, method=_METHOD, solver=_solver(), message=note)
 
 
 def _solver() -> str:

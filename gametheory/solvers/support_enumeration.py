@@ -10,14 +10,18 @@ computation for two-player games", on support enumeration; the algorithm of Nash
    ``B[S, T]^T x_S = u 1, 1^T x_S = 1`` for the row strategy;
 2. keep the pair if ``x, y >= 0`` and no action outside the supports pays more
    (``A y <= v``, ``B^T x <= u``);
-3. re-verify every kept pair with :func:`~gametheory.gaps.nash_gap`.
+3. re-verify every kept pair's Nash gap on the game's own payoffs (the compiled two-player
+   gate, :func:`~gametheory.results.verify_bimatrix`).
 
-All pairs of one size are solved in a single batched ``numpy.linalg.solve``, so the Python work
-is one loop over ``k``. There are ``sum_k C(m, k) C(n, k) = C(m + n, m)`` pairs: about ``2 * 10**5``
-for 10 x 10 games and ``1.6 * 10**8`` for 15 x 15, so the method is practical up to about 12
-actions each; :func:`~gametheory.solvers.vertex_enumeration.vertex_enumeration` goes further.
+Steps 1 and 2 run in one compiled pass over the support pairs (``_support_kernel``; no
+allocation per pair, and a pair whose column strategy fails is dropped before the row
+player's system is solved). Its numpy twin, ``_candidates_numpy``, solves all pairs of one
+size in a batched ``numpy.linalg.solve``; the tests compare the two. There are
+``sum_k C(m, k) C(n, k) = C(m + n, m)`` pairs: about ``2 * 10**5`` for 10 x 10 games and
+``1.6 * 10**8`` for 15 x 15, so the method is practical up to about 12 actions each;
+:func:`~gametheory.solvers.vertex_enumeration.vertex_enumeration` goes further.
 
-Degeneracy. The same batched pass checks the definition of nondegeneracy (no mixed strategy
+Degeneracy. The same pass checks the definition of nondegeneracy (no mixed strategy
 with support size ``k`` has more than ``k`` pure best responses, von Stengel 2007, Definition
 3.2) on every pure strategy of both players, on every column strategy it solves for and on
 the row strategies of the pairs whose column strategy qualifies; a witness raises a
@@ -45,8 +49,9 @@ from numpy.typing import NDArray
 
 from gametheory.errors import DegenerateGameWarning
 from gametheory.game import FloatArray, NormalFormGame
-from gametheory.results import NashResult, verified_nash_result
-from gametheory.solvers._bimatrix import positive_bimatrix
+from gametheory.results import NashResult, bimatrix_result, verify_bimatrix
+from gametheory.solvers import _support_kernel
+from gametheory.solvers._bimatrix import bimatrix, positive_matrices
 
 __all__ = ["support_enumeration", "support_pair_count"]
 
@@ -166,9 +171,49 @@ def support_enumeration(game: NormalFormGame, *, tol: float | None = None) -> Na
     >>> print(caught[0].message)  # doctest: +ELLIPSIS
     the game is degenerate: the row strategy with support (0,) has 2 pure best responses ...
     """
-    a, b, _ = positive_bimatrix(game, _METHOD)
+    xs, ys, cause = _candidates(*bimatrix(game, _METHOD))
+    message = ""
+    if cause is not None:
+        message = (
+            f"{cause}; support enumeration may miss equilibria with unequal supports or in "
+            f"continua (vertex_enumeration finds all extreme equilibria)"
+        )
+        warnings.warn(message, DegenerateGameWarning, stacklevel=2)
+    verified = verify_bimatrix(game, xs, ys, tol=tol)
+    return bimatrix_result(verified, method=_METHOD, solver=_solver(), message=message)
+
+
+def _solver() -> str:
+    return "numba"
+
+
+def _candidates(a: FloatArray, b: FloatArray) -> tuple[FloatArray, FloatArray, str | None]:
+    """The support pairs of the game ``(a, b)`` passing the checks (on its payoffs moved into
+    ``[1, 2]``), stacked as ``(C, m)`` and ``(C, n)``, and the first witness of degeneracy met
+    (``None`` if none), from one compiled pass (``_support_kernel.enumerate_supports``;
+    :func:`_candidates_numpy` is its twin)."""
+    xs, ys, count, kind, strategy = _support_kernel.enumerate_supports(
+        a, b, _FEASIBILITY_TOL, _support_kernel.SINGULAR_PIVOT
+    )
+    cause = None
+    if kind:
+        pa, pb, _ = positive_matrices(a, b)
+        m, n = a.shape
+        if kind == 1:
+            cause = _witness_message("row", "column", strategy[:m], pb.T)
+        else:
+            cause = _witness_message("column", "row", strategy[:n], pa)
+    return xs[:count], ys[:count], cause
+
+
+def _candidates_numpy(
+    a: FloatArray, b: FloatArray
+) -> tuple[FloatArray, FloatArray, str | None]:
+    """:func:`_candidates` in batched numpy, ``_BATCH`` support pairs per solve."""
+    a, b, _ = positive_matrices(a, b)
     m, n = a.shape
-    candidates: list[tuple[FloatArray, FloatArray]] = []
+    found_x: list[FloatArray] = [np.empty((0, m))]
+    found_y: list[FloatArray] = [np.empty((0, n))]
     cause: str | None = None
     for k in range(1, min(m, n) + 1):
         rows, columns = _combinations(m, k), _combinations(n, k)
@@ -187,17 +232,9 @@ def support_enumeration(game: NormalFormGame, *, tol: float | None = None) -> Na
                 else:
                     cause = _witness_message("column", "row", y[np.argmax(y_witness)], a)
             both = np.flatnonzero(x_ok & y_ok)
-            candidates.extend((x[p], y[p]) for p in both)
-    message = ""
-    if cause is not None:
-        message = (
-            f"{cause}; support enumeration may miss equilibria with unequal supports or in "
-            f"continua (vertex_enumeration finds all extreme equilibria)"
-        )
-        warnings.warn(message, DegenerateGameWarning, stacklevel=2)
-    return verified_nash_result(
-        game, candidates, method=_METHOD, solver="numpy", tol=tol, message=message
-    )
+            found_x.append(x[both])
+            found_y.append(y[both])
+    return np.concatenate(found_x), np.concatenate(found_y), cause
 
 
 def support_pair_count(m: int, n: int) -> int:

@@ -13,8 +13,9 @@ Steps:
 
 1. enumerate every vertex of ``P`` with its labels, by a breadth-first search over the
    lexicographic bases of ``P`` (Avis & Fukuda 1992's perturbation; see ``_polytope``), which
-   handles degenerate polytopes (in the kernel, the searches of ``P`` and ``Q`` advance in turn
-   and the first to finish is used, with the roles below swapped if it is ``Q``);
+   handles degenerate polytopes (in the kernel and on games of more than 25 cells, the
+   searches of ``P`` and ``Q`` advance in turn and the first to finish is used, with the roles
+   below swapped if it is ``Q``; smaller games search ``P`` alone);
 2. for each vertex ``x`` with exactly ``m`` labels, the missing labels fix ``n`` equations of
    ``Q``; when their ``k x k`` block is regular (1-norm condition number at most
    ``1 / SINGULAR_TOL``, from an LU factorisation with complete pivoting in the compiled
@@ -50,8 +51,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gametheory.game import FloatArray, NormalFormGame
-from gametheory.results import NashResult, verified_nash_result
-from gametheory.solvers import _kernels
+from gametheory.results import NashResult, bimatrix_result, verify_bimatrix
+from gametheory.solvers import _vertex_kernels
 from gametheory.solvers._bimatrix import positive_bimatrix
 from gametheory.solvers._polytope import (
     LABEL_TOL,
@@ -76,6 +77,9 @@ _FEASIBILITY_TOL = 1e-9
 #: regular block too, as the vertex of ``Q`` carrying the same labels.
 SINGULAR_TOL = 1e-8
 
+#: Up to this many cells both polytopes have a few dozen vertices at most, and searching one of
+#: them costs less than advancing two searches in turn to find the smaller.
+_SMALL_CELLS = 25
 
 def _true_indices(mask: NDArray[np.bool_], k: int) -> NDArray[np.intp]:
     """Per row of ``mask`` (each with exactly ``k`` true entries), their column indices."""
@@ -95,7 +99,7 @@ def _solve_regular(
     ``compiled=False`` runs the numpy twin of the kernel.
     """
     if compiled:
-        solutions, regular = _kernels.solve_regular_blocks(blocks, SINGULAR_TOL)
+        solutions, regular = _vertex_kernels.solve_regular_blocks(blocks, SINGULAR_TOL)
         return solutions, regular
     regular = np.linalg.cond(blocks, 1) * SINGULAR_TOL <= 1.0
     square = blocks.copy()
@@ -109,8 +113,14 @@ def _complements_by_solving(
 ) -> tuple[FloatArray, NDArray[np.bool_], NDArray[np.bool_]]:
     """Solve for the ``y`` carrying the ``n`` ``missing`` labels of each nondegenerate ``x``.
 
-    Returns ``y`` ``(V, n)``, whether it lies in ``Q``, and whether its system was singular.
+    Returns ``y`` ``(V, n)``, whether it lies in ``Q``, and whether its system was singular;
+    compiled, in one pass over the vertices (``_vertex_kernels.complements_by_solving``).
     """
+    if compiled:
+        y, inside, singular = _vertex_kernels.complements_by_solving(
+            a, np.ascontiguousarray(missing), SINGULAR_TOL, _FEASIBILITY_TOL
+        )
+        return y, inside, singular
     m, n = a.shape
     count = missing.shape[0]
     tight_rows = missing[:, :m]  # the support of x: rows that must be best responses
@@ -217,10 +227,21 @@ def vertex_enumeration(game: NormalFormGame, *, tol: float | None = None) -> Nas
 def _enumerate(game: NormalFormGame, *, tol: float | None, compiled: bool | None) -> NashResult:
     """:func:`vertex_enumeration` with the compiled kernels (``compiled=True``, the default
     ``None`` when the game is small enough for the kernels' bit masks) or their numpy twins."""
+    xs, ys, use = _candidates(game, compiled)
+    # Distinct vertex pairs are distinct profiles, so the pairwise duplicate check is skipped.
+    verified = verify_bimatrix(game, xs, ys, tol=tol, deduplicate=False)
+    return bimatrix_result(verified, method=_METHOD, solver="numba" if use else "numpy")
+
+
+def _candidates(
+    game: NormalFormGame, compiled: bool | None = None
+) -> tuple[FloatArray, FloatArray, bool]:
+    """Steps 1 to 3 and the normalisation: the candidate profiles, stacked in the order of the
+    result, and whether the compiled kernels were used."""
     a, b, _ = positive_bimatrix(game, _METHOD)
     m, n = a.shape
     use = m + n <= 62 if compiled is None else compiled
-    if use:
+    if use and m * n > _SMALL_CELLS:
         # Enumerate whichever polytope has fewer vertices (the roles of x and y then swap).
         which, vertices, labels = enumerate_smaller(b.T, a)
         if which == 0:
@@ -228,16 +249,22 @@ def _enumerate(game: NormalFormGame, *, tol: float | None, compiled: bool | None
         else:
             candidates = [(x, y) for y, x in _equilibria_from(b.T, a.T, vertices, labels, True)]
     else:
-        vertices, labels = enumerate_vertices(b.T, compiled=False)
-        candidates = _equilibria_from(a, b, vertices, labels, False)
-    normalised = [(x / x.sum(), v / v.sum()) for x, v in candidates]
-    normalised.sort(key=lambda pair: (tuple(-pair[0]), tuple(-pair[1])))
-    # Distinct vertex pairs are distinct profiles, so the pairwise duplicate check is skipped.
-    return verified_nash_result(
-        game,
-        normalised,
-        method=_METHOD,
-        solver="numba" if use else "numpy",
-        tol=tol,
-        deduplicate=False,
-    )
+        vertices, labels = enumerate_vertices(b.T, compiled=None if use else False)
+        candidates = _equilibria_from(a, b, vertices, labels, use)
+    return (*_sorted_profiles(candidates, m, n), use)
+
+
+def _sorted_profiles(
+    candidates: list[tuple[FloatArray, FloatArray]], m: int, n: int
+) -> tuple[FloatArray, FloatArray]:
+    """The candidates normalised to probabilities, stacked, in decreasing lexicographic order
+    of ``(x, y)`` (the order of the equilibria in the result)."""
+    if not candidates:
+        return np.empty((0, m)), np.empty((0, n))
+    xs = np.array([x for x, _ in candidates])
+    ys = np.array([y for _, y in candidates])
+    xs /= xs.sum(axis=1, keepdims=True)
+    ys /= ys.sum(axis=1, keepdims=True)
+    # lexsort's last key is the primary one: x's first coordinate, then the rest, then y's.
+    order = np.lexsort(np.concatenate([-xs, -ys], axis=1).T[::-1])
+    return xs[order], ys[order]

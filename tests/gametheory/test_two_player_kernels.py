@@ -1,0 +1,205 @@
+"""The compiled two-player kernels against their numpy references, and the game's caches."""
+
+import importlib
+import pickle
+
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from gametheory import NormalFormGame, nash_gap
+from gametheory import _bimatrix_gap as gate
+from gametheory.solvers import _kernels
+from gametheory.solvers._bimatrix import positive_matrices
+from gametheory.solvers._polytope import LABEL_TOL, enumerate_vertices
+from gametheory.testing import data, degenerate_games, games, generic_games, mixed_profiles
+from gametheory.tolerances import payoff_unit, scaled
+
+support_enumeration = importlib.import_module("gametheory.solvers.support_enumeration")
+vertex_enumeration = importlib.import_module("gametheory.solvers.vertex_enumeration")
+lemke_howson = importlib.import_module("gametheory.solvers.lemke_howson")
+
+
+two_player_games = st.one_of(
+    games(max_actions=4, values=st.integers(-2, 2).map(float)),
+    generic_games(max_actions=5),
+    degenerate_games(max_actions=4),
+)
+
+
+def _perturbed(d, game):
+    """A candidate near a profile of ``game``: round-off, a zero total, nan or inf included."""
+    x, y = d.draw(mixed_profiles(game))
+    kind = d.draw(st.sampled_from(["exact", "noise", "zero", "nan", "inf", "scaled"]))
+    if kind == "noise":
+        x = x + d.draw(st.floats(-1e-12, 1e-12))
+    elif kind == "zero":
+        x = np.zeros_like(x)
+    elif kind == "nan":
+        x = x.copy()
+        x[0] = np.nan
+    elif kind == "inf":
+        y = y.copy()
+        y[-1] = np.inf
+    elif kind == "scaled":
+        y = 3.0 * y
+    return np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+
+
+@given(data(), two_player_games)
+def test_compiled_gate_equals_its_numpy_reference_and_nash_gap(d, game):
+    """VERIFY-3: the compiled two-player gate gives the numpy reference's normalised
+    strategies, payoffs, gaps and verdicts, and its gaps are ``nash_gap``'s."""
+    candidates = [_perturbed(d, game) for _ in range(d.draw(st.integers(1, 4)))]
+    candidates.append(candidates[0])  # an exact duplicate
+    xs = np.array([x for x, _ in candidates])
+    ys = np.array([y for _, y in candidates])
+    unit = payoff_unit(game.payoffs)
+    compiled = gate.verify_bimatrix(game.payoffs, xs, ys, 1e-6, -1.0, True, 1e-9)
+    reference = gate.verify_bimatrix_numpy(game.payoffs, xs, ys, 1e-6, -1.0, True, 1e-9)
+    bound = scaled(None, game.payoffs)
+    assert compiled[5] == pytest.approx(bound, rel=1e-15) and compiled[6] == unit
+    assert reference[5] == pytest.approx(bound, rel=1e-15) and reference[6] == unit
+    valid = np.isfinite(reference[3])
+    np.testing.assert_array_equal(np.isfinite(compiled[3]), valid)
+    # Off the bound itself, where one rounding could flip the verdict either way.
+    assume(np.all(np.abs(reference[3][valid] - bound) > 1e-9 * max(unit, 1e-300)))
+    np.testing.assert_array_equal(compiled[4], reference[4])
+    for got, want in zip(compiled[:3], reference[:3], strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * max(unit, 1.0))
+    np.testing.assert_allclose(
+        compiled[3][valid], reference[3][valid], rtol=1e-9, atol=1e-12 * max(unit, 1.0)
+    )
+    for k in np.flatnonzero(valid):
+        profile = (compiled[0][k], compiled[1][k])
+        assert compiled[3][k] == pytest.approx(
+            nash_gap(game, profile), rel=1e-9, abs=1e-12 * max(unit, 1.0)
+        )
+    assert compiled[4][-1] == gate.DUPLICATE or compiled[4][0] == gate.REJECTED
+
+
+@given(st.one_of(generic_games(min_actions=1, max_actions=5), degenerate_games(max_actions=5)))
+def test_compiled_support_pass_equals_its_numpy_reference(game):
+    """TPN-SUPK-1: the compiled support pass keeps the numpy pass's support pairs, with the
+    same strategies, in the same order, and names the same witness of degeneracy."""
+    xs, ys, cause = support_enumeration._candidates(*game.payoffs)
+    want_x, want_y, want_cause = support_enumeration._candidates_numpy(*game.payoffs)
+    assert xs.shape == want_x.shape and ys.shape == want_y.shape
+    np.testing.assert_allclose(xs, want_x, atol=1e-9)
+    np.testing.assert_allclose(ys, want_y, atol=1e-9)
+    assert cause == want_cause
+
+
+def test_compiled_support_pass_on_integer_games_with_ties():
+    """TPN-SUPK-1: exact ties and exactly singular blocks (payoffs in 0..2)."""
+    rng = np.random.default_rng(7)
+    for _ in range(60):
+        m, n = rng.integers(1, 6, size=2)
+        a = rng.integers(0, 3, (m, n)).astype(float)
+        b = rng.integers(0, 3, (m, n)).astype(float)
+        xs, ys, cause = support_enumeration._candidates(a, b)
+        want_x, want_y, want_cause = support_enumeration._candidates_numpy(a, b)
+        assert xs.shape == want_x.shape
+        np.testing.assert_allclose(xs, want_x, atol=1e-9)
+        np.testing.assert_allclose(ys, want_y, atol=1e-9)
+        assert cause == want_cause
+
+
+@given(two_player_games, st.data())
+def test_compiled_lemke_howson_equals_the_numpy_path(game, d):
+    """TPN-LHK-1: the single-call compiled solve ends where the numpy pivots end."""
+    a, b = game.payoffs
+    m, n = a.shape
+    label = d.draw(st.integers(0, m + n - 1))
+    x, y, pivots = _kernels.lemke_howson_solve(a, b, label, 1000 * (m + n))
+    pa, pb, _ = positive_matrices(a, b)
+    row, column = lemke_howson._tableaux(pa, pb)
+    row_basis, column_basis, want_pivots = lemke_howson._path_numpy(
+        row, column, label, 1000 * (m + n)
+    )
+    assert pivots == want_pivots
+    assume(pivots > 0)
+    want_x, want_y = np.zeros(m), np.zeros(n)
+    want_x[row_basis[row_basis < m]] = row[row_basis < m, -1]
+    want_y[column_basis[column_basis >= m] - m] = column[column_basis >= m, -1]
+    want_x, want_y = np.clip(want_x, 0, None), np.clip(want_y, 0, None)
+    np.testing.assert_allclose(x, want_x / want_x.sum(), atol=1e-12)
+    np.testing.assert_allclose(y, want_y / want_y.sum(), atol=1e-12)
+
+
+@given(two_player_games)
+def test_compiled_complements_equal_the_numpy_solve(game):
+    """TPN-VEK-1: the compiled complement step solves, accepts and flags as singular the same
+    vertices as the batched numpy step."""
+    a, b, _ = positive_matrices(*game.payoffs)
+    m = a.shape[0]
+    vertices, labels = enumerate_vertices(b.T, compiled=False)
+    keep = vertices.sum(axis=1) > LABEL_TOL
+    simple = labels[keep].sum(axis=1) == m
+    missing = ~labels[keep][simple]
+    y, inside, singular = vertex_enumeration._complements_by_solving(a, missing, True)
+    want_y, want_inside, want_singular = vertex_enumeration._complements_by_solving(
+        a, missing, False
+    )
+    np.testing.assert_array_equal(singular, want_singular)
+    np.testing.assert_array_equal(inside, want_inside)
+    np.testing.assert_allclose(y, want_y, atol=1e-9)
+
+
+@given(data(), games(n_players=st.integers(1, 3), max_actions=3))
+def test_the_cached_payoff_unit_is_the_unit_and_the_game_stays_immutable(d, game):
+    """GAME-CACHE-1: the unit kept on a game is ``payoff_unit`` of its payoffs, whoever computed
+    it first; the cache changes neither equality, hash nor pickling, and nothing outside the
+    game can set it or write the payoffs."""
+    twin = NormalFormGame(np.array(game.payoffs))
+    assert game == twin and hash(game) == hash(twin)
+    if game.n_players == 2 and d.draw(st.booleans()):
+        x, y = d.draw(mixed_profiles(game))
+        verified = verified_pair(game, x, y)  # the kernel computes and keeps the unit
+        assert verified[5] == pytest.approx(scaled(None, game.payoffs), rel=1e-15)
+    assert game._payoff_unit() == payoff_unit(game.payoffs)
+    game._remember_unit(123.0)  # a later value never replaces the first
+    assert game._payoff_unit() == payoff_unit(game.payoffs)
+    assert game == twin and hash(game) == hash(twin)
+    assert pickle.loads(pickle.dumps(game)) == game
+    assert game.payoff_scale == float(np.max(np.abs(game.payoffs)))
+    with pytest.raises(AttributeError):
+        game._unit = 1.0
+    with pytest.raises(ValueError):
+        game.payoffs[(0,) * game.payoffs.ndim] = 1.0
+
+
+def verified_pair(game, x, y):
+    from gametheory.results import verify_bimatrix
+
+    return verify_bimatrix(game, np.asarray(x)[None], np.asarray(y)[None])
+
+
+def test_default_labels_are_spelled_out_on_access():
+    """GAME-CACHE-1: a game built without labels has the default ones, equal to explicit ones."""
+    plain = NormalFormGame.from_bimatrix([[1, 2]], [[3, 4]])
+    named = NormalFormGame.from_bimatrix(
+        [[1, 2]], [[3, 4]], player_labels=["0", "1"], action_labels=[["0"], ["0", "1"]]
+    )
+    assert plain.player_labels == ("0", "1")
+    assert plain.action_labels == (("0",), ("0", "1"))
+    assert plain == named and hash(plain) == hash(named)
+
+
+@pytest.mark.parametrize(
+    "row, column",
+    [
+        (np.zeros((0, 3)), np.zeros((0, 3))),
+        ([[]], [[]]),
+        (np.array([[np.nan]]), np.zeros((1, 1))),
+        (np.array([[2e300]]), np.zeros((1, 1))),
+    ],
+    ids=["empty array", "empty list", "nan", "huge"],
+)
+def test_from_bimatrix_refuses_bad_matrices_on_the_fast_path_too(row, column):
+    """Matrices copied straight into the tensor are checked like any others, by name."""
+    from gametheory.errors import InvalidGameError
+
+    with pytest.raises(InvalidGameError, match="at least one action|finite|at most"):
+        NormalFormGame.from_bimatrix(row, column)

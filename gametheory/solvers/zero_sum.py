@@ -12,7 +12,11 @@ the same pair:
   (:func:`gametheory.solvers._dense_simplex.simplex_max`, compiled, the same engine as the
   stage solvers of :mod:`gametheory.fast`) pivots with Dantzig's entering rule and the
   lexicographic ratio test. The column strategy is the primal solution; the row strategy is
-  read from the reduced costs of the slacks (the duals).
+  read from the reduced costs of the slacks (the duals). The constant-sum check, the set-up,
+  the pivots, the read-out and the verification of the answer (the two-player gate of
+  :func:`~gametheory.results.verify_bimatrix`) are one compiled call
+  (:func:`~gametheory.solvers._minimax_kernel.zero_sum_solve`), so a small game costs a few
+  microseconds more than its pivots.
 * ``"highs"``: HiGHS's dual simplex through :func:`scipy.optimize.linprog`; the row strategy is
   the primal solution and the column strategy the constraint marginals.
 
@@ -48,11 +52,11 @@ from scipy.optimize import linprog
 
 from gametheory.errors import NotApplicableError, SolverError
 from gametheory.game import FloatArray, NormalFormGame
-from gametheory.gaps import nash_gap
-from gametheory.results import Status, ZeroSumResult
+from gametheory.results import Status, ZeroSumResult, verify_bimatrix
 from gametheory.solvers._bimatrix import bimatrix
-from gametheory.solvers._dense_simplex import OPTIMAL, minimax_setup, simplex_max, simplex_max_numpy
-from gametheory.tolerances import LP_TOL, ROUNDING_TOL, scaled
+from gametheory.solvers._dense_simplex import OPTIMAL, minimax_setup, simplex_max_numpy
+from gametheory.solvers._minimax_kernel import NOT_CONSTANT_SUM, minimax_solve, zero_sum_solve
+from gametheory.tolerances import LP_TOL, ROUNDING_TOL, relative_tol
 
 __all__ = ["SIMPLEX_MAX_CELLS", "solve_zero_sum"]
 
@@ -83,16 +87,20 @@ def _dense_simplex(
         minimise   1^T u        subject to  A'^T u >= 1, u >= 0      (row player)
 
     and solves it with the toolkit's one simplex,
-    :func:`~gametheory.solvers._dense_simplex.simplex_max` (``twin=True``: its numpy twin, for
-    the tests). Both optima equal ``1 / v'``; ``y / sum(y)`` and ``u / sum(u)`` are optimal
-    strategies, and the objective row's slack entries are ``u``.
+    :func:`~gametheory.solvers._dense_simplex.simplex_max`, set-up, pivots and read-out in one
+    compiled call (:func:`~gametheory.solvers._minimax_kernel.minimax_solve`; ``twin=True``:
+    the same steps in numpy with the simplex's numpy twin, for the tests). Both optima equal
+    ``1 / v'``; ``y / sum(y)`` and ``u / sum(u)`` are optimal strategies, and the objective
+    row's slack entries are ``u``.
     """
+    if not twin:
+        status, x, y, primal_value, dual_value = minimax_solve(a)
+        return (x, y, primal_value, dual_value) if status == OPTIMAL else None
     m, n = a.shape
     tableau = np.zeros((m + 1, n + m + 1))
     basis = np.zeros(m, dtype=np.int64)
     minimax_setup(np.ascontiguousarray(a, dtype=np.float64).reshape(-1), m, n, tableau, basis)
-    simplex = simplex_max_numpy if twin else simplex_max
-    if simplex(tableau, basis, m, n + m, 50 * (m + n) + 50, False) != OPTIMAL:
+    if simplex_max_numpy(tableau, basis, m, n + m, 50 * (m + n) + 50, False) != OPTIMAL:
         return None
     y = np.zeros(n)
     in_y = basis < n
@@ -152,7 +160,9 @@ def solve_zero_sum(
     Steps: (1) check the game has two players and constant-sum payoffs; (2) move the row
     player's payoffs into ``[1, 2]`` (a positive affine change, undone on the value); (3) solve
     the minimax program and its dual (see the module docstring for the two backends); (4)
-    re-verify the pair of strategies with :func:`~gametheory.gaps.nash_gap`.
+    re-verify the pair of strategies: their Nash gap on the game's own payoffs, by the
+    two-player gate (:func:`~gametheory.results.verify_bimatrix`, whose numpy twin and
+    agreement with :func:`~gametheory.gaps.nash_gap` the tests check).
 
     Parameters
     ----------
@@ -192,49 +202,86 @@ def solve_zero_sum(
     a, b = bimatrix(game, _METHOD)
     if solver not in ("auto", "simplex", "highs"):
         raise ValueError(f"`solver` must be 'auto', 'simplex' or 'highs'; got {solver!r}")
-    total = a + b
-    if float(total.max() - total.min()) > ROUNDING_TOL * game.payoff_scale:
-        raise NotApplicableError(
-            f"{_METHOD} needs a constant-sum game (A + B the same at every profile); "
-            f"A + B ranges over [{total.min():g}, {total.max():g}]"
-        )
-    normalised, low, span = _normalised(a)
-    bound = scaled(tol, game.payoffs)
+    relative = relative_tol(tol)
     notes: list[str] = []
-    use_simplex = solver == "simplex" or (solver == "auto" and a.size <= SIMPLEX_MAX_CELLS)
-    solution = _dense_simplex(a) if use_simplex else None
-    used = "dense-simplex"
-    gap = np.inf
-    if solution is not None:
-        gap = nash_gap(game, solution[:2])
-        if solver == "auto" and gap > bound:
+    if solver == "simplex" or (solver == "auto" and a.size <= SIMPLEX_MAX_CELLS):
+        known = game._unit
+        code, x, y, value, dual, gap, kept, bound, unit, low, high = _compiled(
+            game.payoffs, ROUNDING_TOL, relative, -1.0 if known is None else known
+        )
+        if known is None and unit >= 0.0:
+            game._remember_unit(unit)
+        if code == NOT_CONSTANT_SUM:
+            raise _not_constant_sum(low, high)
+        if code == OPTIMAL and (kept or solver == "simplex"):
+            if not kept:
+                notes.append(f"the optimal strategies have Nash gap {gap:.3g} above {bound:.3g}")
+            return _result(kept, "dense-simplex", value, (x, y), gap, dual, notes)
+        if code == OPTIMAL:
             notes.append("the dense simplex's answer failed verification; solved again by HiGHS")
-            solution = None
-    elif use_simplex:
-        if solver == "simplex":
+        elif solver == "simplex":
             raise SolverError(
                 "the dense simplex stopped without an optimal basis on the minimax LP; "
                 "try solver='highs'"
             )
-        notes.append("the dense simplex stopped without an optimal basis; solved by HiGHS")
-    if solution is None:
-        solution = _highs(normalised)
-        gap = nash_gap(game, solution[:2])
-        used = "highs"
-    x, y, value, dual = solution
-    strategies = tuple(np.array(s, dtype=np.float64) for s in (x, y))
+        else:
+            notes.append("the dense simplex stopped without an optimal basis; solved by HiGHS")
+    else:
+        total = a + b
+        low, high = float(total.min()), float(total.max())
+        if high - low > ROUNDING_TOL * game.payoff_scale:
+            raise _not_constant_sum(low, high)
+    normalised, shift, span = _normalised(a)
+    solution = _highs(normalised)
+    strategies, gap, kept, bound = _verify(game, solution, tol)
+    if not kept:
+        notes.append(f"the optimal strategies have Nash gap {gap:.3g} above {bound:.3g}")
+    value, dual = ((v - 1.0) * span + shift for v in solution[2:])
+    return _result(kept, "highs", value, strategies, gap, dual, notes)
+
+
+#: The compiled dense-simplex path (a module attribute, so the tests can make it fail).
+_compiled = zero_sum_solve
+
+
+def _not_constant_sum(low: float, high: float) -> NotApplicableError:
+    return NotApplicableError(
+        f"{_METHOD} needs a constant-sum game (A + B the same at every profile); "
+        f"A + B ranges over [{low:g}, {high:g}]"
+    )
+
+
+def _result(
+    kept: bool,
+    used: str,
+    value: float,
+    strategies: tuple[FloatArray, FloatArray],
+    gap: float,
+    dual: float,
+    notes: list[str],
+) -> ZeroSumResult:
     for s in strategies:
         s.setflags(write=False)
-    status = Status.SUCCESS if gap <= bound else Status.INACCURATE
-    if status is Status.INACCURATE:
-        notes.append(f"the optimal strategies have Nash gap {gap:.3g} above {bound:.3g}")
     return ZeroSumResult(
-        status=status,
+        status=Status.SUCCESS if kept else Status.INACCURATE,
         method=_METHOD,
         solver=used,
-        value=(value - 1.0) * span + low,
+        value=float(value),
         strategies=strategies,
-        gap=gap,
-        dual_value=(dual - 1.0) * span + low,
+        gap=float(gap),
+        dual_value=float(dual),
         message="; ".join(notes),
     )
+
+
+def _verify(
+    game: NormalFormGame, solution: tuple[FloatArray, FloatArray, float, float], tol: float | None
+) -> tuple[tuple[FloatArray, FloatArray], float, bool, float]:
+    """The solution's strategies as verified (normalised, read-only), their Nash gap on the
+    game's own payoffs, whether it is within ``scaled(tol, game.payoffs)``, and that bound:
+    the two-player gate, :func:`~gametheory.results.verify_bimatrix`."""
+    x, y = solution[0], solution[1]
+    xs, ys, _, gaps, verdict, bound = verify_bimatrix(
+        game, x[None], y[None], tol=tol, deduplicate=False
+    )
+    return (xs[0], ys[0]), float(gaps[0]), bool(verdict[0] == 0), bound

@@ -12,12 +12,14 @@ from gametheory.game import NormalFormGame
 from gametheory.gaps import nash_gap
 from gametheory.results import Status
 from gametheory.solvers import zero_sum
+from gametheory.solvers._dense_simplex import ITERATION_LIMIT, OPTIMAL
+from gametheory.solvers._minimax_kernel import NOT_CONSTANT_SUM, zero_sum_solve
 from gametheory.solvers.lemke_howson import lemke_howson_all
 from gametheory.solvers.support_enumeration import support_enumeration
 from gametheory.solvers.vertex_enumeration import vertex_enumeration
 from gametheory.solvers.zero_sum import solve_zero_sum
 from gametheory.testing import data, games, seeds, zero_sum_games
-from gametheory.tolerances import EQUILIBRIUM_TOL
+from gametheory.tolerances import EQUILIBRIUM_TOL, scaled
 
 BACKENDS = ["auto", "simplex", "highs"]
 
@@ -107,6 +109,33 @@ def test_numpy_and_compiled_simplex_agree(d, degenerate) -> None:
     assert nash_gap(game, compiled[:2]) <= bound(game)
 
 
+@settings(max_examples=30)
+@given(d=data(), degenerate=booleans())
+def test_the_one_compiled_call_is_the_numpy_path_and_verifies(d, degenerate) -> None:
+    """TPN-ZS-3 (proofs_notes/two_player_nash.md): the single compiled call of the default
+    path gives the numpy twin's strategies and values, its gap is ``nash_gap``'s, its bound
+    ``scaled(tol, payoffs)``, and it refuses a game that is not constant-sum."""
+    game = _degenerate_zero_sum(d) if degenerate else d.draw(zero_sum_games(max_actions=6))
+    code, x, y, value, dual, gap, kept, limit, unit, _, _ = zero_sum_solve(
+        game.payoffs, 1e-12, EQUILIBRIUM_TOL, -1.0
+    )
+    twin = zero_sum._dense_simplex(game.payoffs[0], twin=True)
+    assert code == OPTIMAL and twin is not None and kept
+    a = game.payoffs[0]
+    span = max(float(a.max() - a.min()), 0.0) or 1.0
+    np.testing.assert_allclose(x, twin[0], atol=1e-9)
+    np.testing.assert_allclose(y, twin[1], atol=1e-9)
+    scale = max(1.0, game.payoff_scale)
+    assert value == pytest.approx((twin[2] - 1.0) * span + a.min(), abs=1e-9 * scale)
+    assert dual == pytest.approx((twin[3] - 1.0) * span + a.min(), abs=1e-9 * scale)
+    assert gap == pytest.approx(nash_gap(game, (x, y)), rel=1e-9, abs=1e-12 * scale)
+    assert limit == pytest.approx(scaled(None, game.payoffs), rel=1e-15)
+    if a.size > 1:  # A + B = 1 + k I is not constant
+        b = 1.0 - a + d.draw(integers(1, 3)) * np.eye(*a.shape)
+        shifted = NormalFormGame.from_bimatrix(a, b)
+        assert zero_sum_solve(shifted.payoffs, 1e-12, EQUILIBRIUM_TOL, -1.0)[0] == NOT_CONSTANT_SUM
+
+
 PENNIES = NormalFormGame.zero_sum([[1.0, -1.0], [-1.0, 1.0]])
 
 
@@ -128,7 +157,8 @@ def test_a_failed_simplex_raises_or_is_retried_by_highs(monkeypatch) -> None:
     optimal basis, ``solver="simplex"`` raises ``SolverError`` naming the next step, and
     ``auto`` solves again with HiGHS, says so and names HiGHS as the solver."""
     game = NormalFormGame.zero_sum([[2.0, -1.0], [-1.0, 1.0]])
-    monkeypatch.setattr(zero_sum, "_dense_simplex", lambda a: None)
+    stopped = (ITERATION_LIMIT, None, None, 0.0, 0.0, 0.0, False, 0.0, -1.0, 0.0, 0.0)
+    monkeypatch.setattr(zero_sum, "_compiled", lambda *args: stopped)
     with pytest.raises(SolverError, match="dense simplex stopped.*try solver='highs'"):
         solve_zero_sum(game, solver="simplex")
     result = solve_zero_sum(game)
@@ -143,7 +173,13 @@ def test_a_wrong_simplex_answer_is_caught(monkeypatch) -> None:
     ``solver="simplex"`` returns it as ``INACCURATE`` with its gap."""
     game = NormalFormGame.zero_sum([[2.0, -1.0], [-1.0, 1.0]])
     wrong = (np.array([1.0, 0.0]), np.array([1.0, 0.0]), 1.5, 1.5)  # pure (0, 0): not optimal
-    monkeypatch.setattr(zero_sum, "_dense_simplex", lambda a: wrong)
+
+    def answers_wrong(payoffs, rounding_tol, relative, unit):
+        # The compiled path with its simplex answering ``wrong``: the gate still checks it.
+        (x, y), gap, kept, bound = zero_sum._verify(game, wrong, relative)
+        return OPTIMAL, x, y, 2.0, 2.0, gap, kept, bound, unit, 1.0, 1.0
+
+    monkeypatch.setattr(zero_sum, "_compiled", answers_wrong)
     result = solve_zero_sum(game)
     assert result.solver == "highs" and result.status is Status.SUCCESS
     assert "failed verification; solved again by HiGHS" in result.message

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from gametheory import (
@@ -89,14 +89,30 @@ def test_bad_player_index_is_refused():
         game.deviation_payoffs([[1, 0], [1, 0]], 2)
 
 
-@given(data())
-def test_expected_and_deviation_payoffs_match_brute_force(d):
-    game = d.draw(games(n_players=st.integers(1, 3), max_actions=3))
-    x = d.draw(mixed_profiles(game))
-    np.testing.assert_allclose(game.expected_payoffs(x), brute_force.expected_payoffs(game, x))
+@st.composite
+def _games_and_profiles(draw):
+    game = draw(games(n_players=st.integers(1, 3), max_actions=3))
+    return game, draw(mixed_profiles(game))
+
+
+@given(_games_and_profiles())
+@example(
+    (
+        NormalFormGame.from_bimatrix([[1, 0], [-1, 1]], [[0, 0], [0, 0]]),
+        (np.array([0.5, 0.5]), np.array([1.0, 2.2250738585072014e-308])),
+    )
+).via("a payoff that cancels to a subnormal number, 1.1e-308, in one summation order only")
+def test_expected_and_deviation_payoffs_match_brute_force(game_and_profile):
+    """The two sums group the same products differently, so they agree to rounding relative
+    to the payoffs (a few ``eps * max |u|``), not relative to a result that cancels to zero."""
+    game, x = game_and_profile
+    atol = 1e-12 * game.payoff_scale
+    np.testing.assert_allclose(
+        game.expected_payoffs(x), brute_force.expected_payoffs(game, x), atol=atol
+    )
     for i in range(game.n_players):
         np.testing.assert_allclose(
-            game.deviation_payoffs(x, i), brute_force.deviation_payoffs(game, x, i), atol=1e-12
+            game.deviation_payoffs(x, i), brute_force.deviation_payoffs(game, x, i), atol=atol
         )
 
 

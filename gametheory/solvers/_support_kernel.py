@@ -2,7 +2,8 @@
 
 :func:`enumerate_supports` walks the support pairs ``(S, T)`` of equal size ``k`` in the order
 of ``support_enumeration`` (by ``k``, then ``S`` and ``T`` lexicographically) and, per pair,
-does what ``support_enumeration._strategy_checks`` does in batched numpy:
+does what ``support_enumeration._strategy_checks`` does in batched numpy, with the same
+floating-point operations in the same order (so the two make the same decision on every pair):
 
 1. solve the indifference system ``A[S, T] y_T = v 1, 1^T y_T = 1`` by Gaussian elimination
    with partial pivoting, ``v`` eliminated first (a pivot at most :data:`SINGULAR_PIVOT` in
@@ -32,7 +33,8 @@ from gametheory.solvers._kernels import positive_into
 __all__ = ["SINGULAR_PIVOT", "enumerate_supports"]
 
 #: A pivot of the indifference system at most this in absolute value (its entries are
-#: differences of payoffs in ``[1, 2]``, and ones) means it is singular to working precision.
+#: differences of payoffs in ``[1, 2]``, and ones) means it is singular to working precision:
+#: an exactly singular system rounded by the rescaling keeps a pivot of about ``1e-16``.
 SINGULAR_PIVOT: float = 1e-13
 
 
@@ -126,10 +128,11 @@ def _solve_last(
     if not abs(last[k - 1]) > pivot_tol:
         return np.nan
     z[k - 1] = work[k - 1, k - 1] / last[k - 1]
-    for t in range(k - 2, -1, -1):
-        total = work[t, k - 1] - last[t] * z[k - 1]
+    for t in range(k - 2, -1, -1):  # the order of _solve_indifference: the last column last
+        total = work[t, k - 1]
         for c in range(t + 1, k - 1):
             total -= work[t, c] * z[c]
+        total -= last[t] * z[k - 1]
         z[t] = total / work[t, t]
     value = 0.0
     for c in range(k):

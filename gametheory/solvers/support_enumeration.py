@@ -15,8 +15,11 @@ computation for two-player games", on support enumeration; the algorithm of Nash
 
 Steps 1 and 2 run in one compiled pass over the support pairs (``_support_kernel``; no
 allocation per pair, and a pair whose column strategy fails is dropped before the row
-player's system is solved). Its numpy twin, ``_candidates_numpy``, solves all pairs of one
-size in a batched ``numpy.linalg.solve``; the tests compare the two. There are
+player's system is solved). Its numpy twin, ``_candidates_numpy``, does the same elimination
+on all pairs of one size at once, so the two decide alike on every pair; the tests compare
+them. A pair whose system is singular (a pivot of at most ``_support_kernel.SINGULAR_PIVOT``,
+which the rounding of an exactly singular system stays far below) is skipped: its solutions
+are a line or more, and any one of them picked by rounding is no answer. There are
 ``sum_k C(m, k) C(n, k) = C(m + n, m)`` pairs: about ``2 * 10**5`` for 10 x 10 games and
 ``1.6 * 10**8`` for 15 x 15, so the method is practical up to about 12 actions each;
 :func:`~gametheory.solvers.vertex_enumeration.vertex_enumeration` goes further.
@@ -68,28 +71,49 @@ def _combinations(size: int, k: int) -> NDArray[np.intp]:
     return np.array(list(itertools.combinations(range(size), k)), dtype=np.intp).reshape(-1, k)
 
 
-def _solve_indifference(blocks: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-    """Solve ``M z = v 1, 1^T z = 1`` for each ``M`` of ``blocks`` ``(P, k, k)``.
+def _solve_indifference(
+    payoff: FloatArray, own: NDArray[np.intp], other: NDArray[np.intp]
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Solve ``payoff[own, other] z = v 1, 1^T z = 1`` for each pair of supports ``(P, k)``.
 
-    Returns ``z`` ``(P, k)``, ``v`` ``(P,)`` and which systems were solvable.
+    The elimination of ``_support_kernel`` done on all pairs at once, with its floating-point
+    operations in its order: ``v`` eliminated first (rows ``payoff[own[r]] - payoff[own[0]]``
+    and ``1^T``), Gaussian elimination with partial pivoting (the first largest entry of the
+    column), a system singular when a pivot is at most ``SINGULAR_PIVOT`` in absolute value,
+    then back substitution and ``v = payoff[own[0]] z``. The two therefore decide alike which
+    systems are singular, and solve the others to the same numbers: a rounded exactly singular
+    system, whose pivot is of the order of ``1e-16``, is never solved by one and kept by the
+    other. Returns ``z`` ``(P, k)``, ``v`` ``(P,)`` and which systems were regular.
     """
-    count, k, _ = blocks.shape
-    bordered = np.zeros((count, k + 1, k + 1))
-    bordered[:, :k, :k] = blocks
-    bordered[:, :k, k] = -1.0
-    bordered[:, k, :k] = 1.0
-    rhs = np.zeros((count, k + 1, 1))
-    rhs[:, k, 0] = 1.0
-    solvable = np.ones(count, dtype=bool)
-    try:
-        solution = np.linalg.solve(bordered, rhs)[..., 0]
-    except np.linalg.LinAlgError:
-        dets = np.linalg.det(bordered)
-        solvable = np.abs(dets) > 1e-13
-        bordered[~solvable] = np.eye(k + 1)
-        solution = np.linalg.solve(bordered, rhs)[..., 0]
-    solvable &= np.isfinite(solution).all(axis=1)
-    return solution[:, :k], solution[:, k], solvable
+    count, k = own.shape
+    rows = np.arange(count)
+    work = np.empty((count, k, k + 1))
+    work[:, : k - 1, :k] = (
+        payoff[own[:, 1:, None], other[:, None, :]] - payoff[own[:, :1, None], other[:, None, :]]
+    )
+    work[:, : k - 1, k] = 0.0
+    work[:, k - 1, :] = 1.0
+    regular = np.ones(count, dtype=bool)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for t in range(k):
+            pivot_row = t + np.argmax(np.abs(work[:, t:, t]), axis=1)
+            regular &= np.abs(work[rows, pivot_row, t]) > _support_kernel.SINGULAR_PIVOT
+            pivot = work[rows, pivot_row, t:].copy()
+            work[rows, pivot_row, t:] = work[:, t, t:]
+            work[:, t, t:] = pivot
+            factors = work[:, t + 1 :, t] * (1.0 / work[:, t, t])[:, None]
+            work[:, t + 1 :, t + 1 :] -= factors[:, :, None] * work[:, None, t, t + 1 :]
+        z = np.empty((count, k))
+        for t in range(k - 1, -1, -1):
+            total = work[:, t, k].copy()
+            for c in range(t + 1, k):
+                total -= work[:, t, c] * z[:, c]
+            z[:, t] = total / work[:, t, t]
+        value = np.zeros(count)
+        first = payoff[own[:, 0]]
+        for c in range(k):
+            value += first[rows, other[:, c]] * z[:, c]
+    return z, value, regular
 
 
 def _strategy_checks(
@@ -106,13 +130,17 @@ def _strategy_checks(
     degeneracy (more best responses than support size), and its number of best responses.
     """
     count, k = own.shape
-    blocks = payoff[own[:, :, None], other[:, None, :]]
-    z, value, solvable = _solve_indifference(blocks)
+    z, value, solvable = _solve_indifference(payoff, own, other)
     strategies = np.zeros((count, n_actions))
     np.put_along_axis(strategies, other, z, axis=1)
-    values = strategies @ payoff.T
+    # The payoffs of every action summed over the support in the kernel's order.
+    values = np.zeros((count, payoff.shape[0]))
+    with np.errstate(invalid="ignore", over="ignore"):
+        for c in range(k):
+            values += payoff[:, other[:, c]].T * z[:, c, None]
     feasible = (
         solvable
+        & np.isfinite(value)
         & (z >= -_FEASIBILITY_TOL).all(axis=1)
         & (values <= value[:, None] + _FEASIBILITY_TOL).all(axis=1)
     )
@@ -209,7 +237,9 @@ def _candidates(a: FloatArray, b: FloatArray) -> tuple[FloatArray, FloatArray, s
 def _candidates_numpy(
     a: FloatArray, b: FloatArray
 ) -> tuple[FloatArray, FloatArray, str | None]:
-    """:func:`_candidates` in batched numpy, ``_BATCH`` support pairs per solve."""
+    """:func:`_candidates` in batched numpy, ``_BATCH`` support pairs per solve: the same
+    elimination and tests (:func:`_solve_indifference`), over all combinations of one size at
+    once instead of the kernel's walk that reuses eliminations and drops pairs early."""
     a, b, _ = positive_matrices(a, b)
     m, n = a.shape
     found_x: list[FloatArray] = [np.empty((0, m))]
@@ -218,22 +248,28 @@ def _candidates_numpy(
     for k in range(1, min(m, n) + 1):
         rows, columns = _combinations(m, k), _combinations(n, k)
         total = rows.shape[0] * columns.shape[0]
+        # The first witness of each player in walk order over all batches of this size.
+        row_witness: FloatArray | None = None
+        column_witness: FloatArray | None = None
         for start in range(0, total, _BATCH):
             flat = np.arange(start, min(total, start + _BATCH))
             s, t = rows[flat // columns.shape[0]], columns[flat % columns.shape[0]]
             y, y_ok, y_witness, _ = _strategy_checks(a, s, t, n)
+            if column_witness is None and y_witness.any():
+                column_witness = y[np.argmax(y_witness)]
             if k > 1:  # the row strategies only of pairs whose column strategy qualifies
                 keep = np.flatnonzero(y_ok)
-                s, t, y, y_ok, y_witness = s[keep], t[keep], y[keep], y_ok[keep], y_witness[keep]
+                s, t, y, y_ok = s[keep], t[keep], y[keep], y_ok[keep]
             x, x_ok, x_witness, _ = _strategy_checks(b.T, t, s, m)
-            if cause is None and (x_witness.any() or y_witness.any()):
-                if x_witness.any():
-                    cause = _witness_message("row", "column", x[np.argmax(x_witness)], b.T)
-                else:
-                    cause = _witness_message("column", "row", y[np.argmax(y_witness)], a)
+            if row_witness is None and x_witness.any():
+                row_witness = x[np.argmax(x_witness)]
             both = np.flatnonzero(x_ok & y_ok)
             found_x.append(x[both])
             found_y.append(y[both])
+        if cause is None and row_witness is not None:
+            cause = _witness_message("row", "column", row_witness, b.T)
+        elif cause is None and column_witness is not None:
+            cause = _witness_message("column", "row", column_witness, a)
     return np.concatenate(found_x), np.concatenate(found_y), cause
 
 

@@ -1,11 +1,13 @@
 """The compiled two-player kernels against their numpy references, and the game's caches."""
 
 import importlib
+import itertools
 import pickle
+from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
 from gametheory import NormalFormGame, nash_gap
@@ -15,6 +17,7 @@ from gametheory.solvers._bimatrix import positive_matrices
 from gametheory.solvers._polytope import LABEL_TOL, enumerate_vertices
 from gametheory.testing import data, degenerate_games, games, generic_games, mixed_profiles
 from gametheory.tolerances import payoff_unit, scaled
+from tests.gametheory.brute_force import solve_exactly
 
 support_enumeration = importlib.import_module("gametheory.solvers.support_enumeration")
 vertex_enumeration = importlib.import_module("gametheory.solvers.vertex_enumeration")
@@ -79,16 +82,42 @@ def test_compiled_gate_equals_its_numpy_reference_and_nash_gap(d, game):
     assert compiled[4][-1] == gate.DUPLICATE or compiled[4][0] == gate.REJECTED
 
 
+# Degenerate integer games on which the numpy twin, then a batched ``numpy.linalg.solve``, kept
+# a pair whose system is exactly singular (its pivot rounded to about 1e-16) and the kernel did
+# not: an equilibrium with supports of sizes 2 and 3, and a point inside a continuum (rows 0 and
+# 2 of the row player's payoffs agree on the column support).
+UNEQUAL_SUPPORTS = NormalFormGame(
+    np.array(
+        [
+            [[6, 7, 9, 8, 3], [8, 1, 8, 3, 2], [4, 9, 1, 3, 1], [6, 5, 4, 4, 6], [3, 3, 6, 7, 2]],
+            [[6, 8, 7, 3, 5], [8, 4, 7, 7, 9], [7, 10, 9, 10, 7], [5, 2, 9, 5, 1], [9, 0, 0, 1, 8]],
+        ],
+        dtype=float,
+    )
+)
+CONTINUUM = NormalFormGame.from_bimatrix(
+    [[0, 2, 7, 5, 4], [0, 6, 6, 2, 1], [5, 3, 9, 5, 4]],
+    [[4, 0, 7, 8, 0], [5, 2, 9, 1, 1], [3, 8, 8, 8, 9]],
+)
+
+
+def _assert_same_pass(a, b):
+    """Both passes return the same pairs, bit for bit, in the same order, and the same witness:
+    they do the same floating-point operations, so any difference is a divergence."""
+    xs, ys, cause = support_enumeration._candidates(a, b)
+    want_x, want_y, want_cause = support_enumeration._candidates_numpy(a, b)
+    np.testing.assert_array_equal(xs, want_x)
+    np.testing.assert_array_equal(ys, want_y)
+    assert cause == want_cause
+
+
 @given(st.one_of(generic_games(min_actions=1, max_actions=5), degenerate_games(max_actions=5)))
+@example(UNEQUAL_SUPPORTS).via("an exactly singular system kept by numpy.linalg.solve")
+@example(CONTINUUM).via("an exactly singular system kept by numpy.linalg.solve")
 def test_compiled_support_pass_equals_its_numpy_reference(game):
     """TPN-SUPK-1: the compiled support pass keeps the numpy pass's support pairs, with the
     same strategies, in the same order, and names the same witness of degeneracy."""
-    xs, ys, cause = support_enumeration._candidates(*game.payoffs)
-    want_x, want_y, want_cause = support_enumeration._candidates_numpy(*game.payoffs)
-    assert xs.shape == want_x.shape and ys.shape == want_y.shape
-    np.testing.assert_allclose(xs, want_x, atol=1e-9)
-    np.testing.assert_allclose(ys, want_y, atol=1e-9)
-    assert cause == want_cause
+    _assert_same_pass(*game.payoffs)
 
 
 def test_compiled_support_pass_on_integer_games_with_ties():
@@ -98,12 +127,40 @@ def test_compiled_support_pass_on_integer_games_with_ties():
         m, n = rng.integers(1, 6, size=2)
         a = rng.integers(0, 3, (m, n)).astype(float)
         b = rng.integers(0, 3, (m, n)).astype(float)
-        xs, ys, cause = support_enumeration._candidates(a, b)
-        want_x, want_y, want_cause = support_enumeration._candidates_numpy(a, b)
-        assert xs.shape == want_x.shape
-        np.testing.assert_allclose(xs, want_x, atol=1e-9)
-        np.testing.assert_allclose(ys, want_y, atol=1e-9)
-        assert cause == want_cause
+        _assert_same_pass(a, b)
+
+
+def _exactly_singular(payoff, own, other):
+    """Whether the indifference system of ``own`` over ``other`` is singular in rationals."""
+    rows = [
+        [Fraction(payoff[r, c]) - Fraction(payoff[own[0], c]) for c in other] for r in own[1:]
+    ]
+    return solve_exactly([*rows, [Fraction(1)] * len(other)]) is None
+
+
+@pytest.mark.parametrize("low, high", [(0, 3), (-3, 4), (0, 10)], ids=["0..2", "-3..3", "0..9"])
+def test_support_systems_are_solved_exactly_when_regular(low, high):
+    """TPN-SUPK-2: a support pair's indifference system is solved exactly when it is regular in
+    exact arithmetic, for both players, on integer games whose rescaling into ``[1, 2]`` is
+    inexact in binary (ranges 6 and 9) as well as exact (range 2); with the pinned games."""
+    rng = np.random.default_rng(high)
+    matrices = [tuple(np.array(p) for p in g.payoffs) for g in (UNEQUAL_SUPPORTS, CONTINUUM)]
+    for _ in range(40):
+        m, n = rng.integers(2, 6, size=2)
+        matrices.append(tuple(rng.integers(low, high, (2, m, n)).astype(float)))
+    for a, b in matrices:
+        pa, pb, _ = positive_matrices(a, b)
+        m, n = a.shape
+        for k in range(2, min(m, n) + 1):
+            pairs = list(itertools.product(itertools.combinations(range(m), k),
+                                           itertools.combinations(range(n), k)))
+            s = np.array([p[0] for p in pairs])
+            t = np.array([p[1] for p in pairs])
+            _, _, y_regular = support_enumeration._solve_indifference(pa, s, t)
+            _, _, x_regular = support_enumeration._solve_indifference(pb.T, t, s)
+            for p, (rows, columns) in enumerate(pairs):
+                assert y_regular[p] != _exactly_singular(a, rows, columns), (a, rows, columns)
+                assert x_regular[p] != _exactly_singular(b.T, columns, rows), (b, rows, columns)
 
 
 @given(two_player_games, st.data())

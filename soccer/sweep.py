@@ -17,6 +17,7 @@ Outputs, beside the task folders (``<cell>/seed-<s>/``):
                                location_test`)
 ``<cell>/*.png``               the study's figures with bands over seeds, and the curves
 ``cells.csv``                  one row per cell: its teams and its main measures with intervals
+``cells.png``                  those measures per cell, mean and 95 % t interval over seeds
 ``summary.csv``                every cell's table, one row per cell and measure
 =============================  =================================================================
 
@@ -299,7 +300,52 @@ def write_sweep_outputs(sweep: Sweep, out: Path, values: Mapping[str, Any]) -> l
     write_text(out / "summary.csv", _csv(summary, ("cell", *_TABLE_FIELDS)))
     if compact:
         write_text(out / "cells.csv", _csv(compact, list(compact[0])))
+        plot_cells(compact, out / "cells.png")
     return summary
+
+
+#: The panels of ``cells.png``: a measure of ``cells.csv`` and its axis label.
+CELL_PANELS: tuple[tuple[str, str], ...] = (
+    ("d_last", "D per match over the last matches, against the cell's team B"),
+    ("curve_A_greedy_reactive", "team A frozen, greedy, against the reactive team"),
+    ("curve_A_greedy_random", "team A frozen, greedy, against uniform play"),
+)
+
+
+def plot_cells(cells: Sequence[Mapping[str, Any]], path: Path) -> Path:
+    """Every cell's mean and 95 % t interval over seeds of each measure of
+    :data:`CELL_PANELS`, one row per cell (a cell without the measure is left blank)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from marl.experiment.files import write_with
+    from soccer.study.report import _save_png
+
+    names = [str(c["cell"]) for c in cells]
+    y = np.arange(len(names))[::-1]
+    fig, axes = plt.subplots(1, len(CELL_PANELS), figsize=(4.2 * len(CELL_PANELS) + 2.0,
+                                                        0.32 * len(names) + 1.4),
+                             dpi=110, sharey=True, squeeze=False)
+    for ax, (measure, label) in zip(axes[0], CELL_PANELS, strict=True):
+        for row, level in zip(cells, y, strict=True):
+            mean = row.get(measure)
+            if mean is None:
+                continue
+            low, high = row.get(f"{measure}_ci_low"), row.get(f"{measure}_ci_high")
+            if low is not None and high is not None:
+                ax.plot([low, high], [level, level], color="C0", linewidth=2)
+            ax.plot([mean], [level], "o", color="C0", markersize=4)
+        ax.axvline(0.0, color="0.5", linewidth=0.8)
+        ax.set_xlabel(label, fontsize=8)
+        ax.grid(axis="x", linewidth=0.3)
+    axes[0][0].set_yticks(y, names, fontsize=8)
+    fig.suptitle("mean over seeds, 95 % t interval", fontsize=9)
+    fig.tight_layout()
+    written = write_with(path, functools.partial(_save_png, fig), binary=True)
+    plt.close(fig)
+    return written
 
 
 def run_sweep(

@@ -98,6 +98,7 @@ def test_sweep_tables_equal_a_direct_computation_from_the_seed_rows(tmp_path: Pa
     summary = _rows(out / "summary.csv")
     assert len(summary) == 2 * len(_rows(out / "rm" / "table.csv"))
     assert (out / "rm" / "score_difference.png").read_bytes()[:4] == b"\x89PNG"
+    assert (out / "cells.png").read_bytes()[:4] == b"\x89PNG"
     before = (out / "summary.csv").read_text()
     run_sweep(sweep, out, spec_text=TINY, components=FAKES, resume=True)
     assert (out / "summary.csv").read_text() == before

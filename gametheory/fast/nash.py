@@ -64,6 +64,7 @@ import numpy as np
 
 from gametheory.arrays import IntArray
 from gametheory.errors import InvalidGameError, SolverError
+from gametheory.fast._nash_pure import PureTables, frozen_profile, pure_branch
 from gametheory.fast.solution import StageSolution, stage_payoffs
 from gametheory.game import FloatArray, NormalFormGame
 from gametheory.solvers._support_closed_form import (
@@ -77,7 +78,7 @@ from gametheory.solvers._support_closed_form import (
 from gametheory.solvers._support_profiles import size_profiles
 from gametheory.solvers._support_select import select_max_welfare
 from gametheory.solvers.support_search import max_welfare, max_welfare_equilibrium, support_search
-from gametheory.tolerances import ROUNDING_TOL, magnitude, relative_tol, scaled
+from gametheory.tolerances import ROUNDING_TOL, magnitude, relative_tol
 
 __all__ = ["WelfareNashStageSolver"]
 
@@ -282,7 +283,7 @@ class WelfareNashStageSolver:
             raise InvalidGameError(
                 f"`shape` must be positive action counts, one per player; got {shape!r}"
             )
-        relative_tol(tol)  # rejects a negative or non-numeric tol now rather than at a call
+        self._rtol = relative_tol(tol)  # rejects a bad tol now rather than at a call
         self._shape = dims
         self._tol = tol
         self._n = len(dims)
@@ -290,6 +291,9 @@ class WelfareNashStageSolver:
         self.searches = 0
         grid = np.array(list(itertools.product(*(range(m) for m in dims))), dtype=np.intp)
         self._pure = [np.eye(m)[grid[:, i]] for i, m in enumerate(dims)]
+        self._tables, self._branch = PureTables.of(dims), pure_branch  # tests swap in the twin
+        # Per pure cell, its frozen strategies and distribution (they do not depend on payoffs).
+        self._pure_parts: dict[int, tuple[tuple[FloatArray, ...], FloatArray]] = {}
         batches = _batches(dims)
         self._main = _stage(dims, [b for b in batches if b[0] is not _solve_kk2])
         self._late = _stage(dims, [b for b in batches if b[0] is _solve_kk2])
@@ -305,23 +309,12 @@ class WelfareNashStageSolver:
     def __call__(self, payoffs: FloatArray) -> StageSolution:
         """The selected equilibrium of the stage game with payoffs ``(n, m_1, ..., m_n)``."""
         u = stage_payoffs(payoffs, (self._n, *self._shape))
-        if not np.isfinite(u).all():
-            raise InvalidGameError("`payoffs` must be finite; got NaN or infinity")
-        bound = scaled(self._tol, u)
-        # Pure equilibria: cells where every player is within `bound` of its best response.
-        regret = np.zeros(self._shape)
-        for i in range(self._n):
-            regret = np.maximum(regret, u[i].max(axis=i, keepdims=True) - u[i])
-        regret = regret.reshape(-1)
+        # Finiteness, bound, regrets and the early exit of NPN-FAST-2 (a pure equilibrium of the
+        # largest cell welfare; the first of them, NPN-SEL-1) in one compiled pass, NPN-FAST-5.
+        index, bound, regret = self._branch(u, self._tables, self._rtol)
+        if index >= 0:
+            return self._pure_solution(u, index, float(regret[index]))
         pure = np.flatnonzero(regret <= bound)
-        welfare = u.reshape(self._n, -1).sum(axis=0)
-        if pure.size:
-            best = welfare[pure].max()
-            if best >= welfare.max() - bound:
-                # No profile, mixed or not, has more welfare than this pure equilibrium, and a
-                # pure equilibrium wins every tie (NPN-SEL-1): the first in lexicographic order.
-                index = int(pure[np.flatnonzero(welfare[pure] >= best - bound)[0]])
-                return self._pure_solution(u, index, float(regret[index]))
         zero = ROUNDING_TOL * magnitude(u)
         strategies = self._mixed_candidates(u, zero, self._main)
         values, gaps = _values_and_gaps(u, strategies)
@@ -340,8 +333,13 @@ class WelfareNashStageSolver:
         return _solution(tuple(s[index] for s in strategies), values[index], float(gaps[index]))
 
     def _pure_solution(self, u: FloatArray, index: int, gap: float) -> StageSolution:
-        values = u.reshape(self._n, -1)[:, index]
-        return _solution(tuple(p[index] for p in self._pure), values, gap)
+        parts = self._pure_parts.get(index)
+        if parts is None:
+            parts = self._pure_parts[index] = frozen_profile(tuple(p[index] for p in self._pure))
+        values = u.reshape(self._n, -1)[:, index].copy()
+        values.setflags(write=False)
+        # The read-only strategies and distribution are shared by every answer at this cell.
+        return StageSolution(values, parts[1], parts[0], gap)
 
     def _mixed_candidates(self, u: FloatArray, zero: float, stage: _Stage) -> list[FloatArray]:
         """The mixed candidates that are probability vectors (finite, not negative), clipped."""
@@ -485,16 +483,7 @@ def _values_and_gaps_numpy(
 
 
 def _solution(strategies: tuple[FloatArray, ...], values: FloatArray, gap: float) -> StageSolution:
-    frozen = []
-    for s in strategies:
-        s = np.array(s, dtype=np.float64)
-        s.setflags(write=False)
-        frozen.append(s)
-    distribution = frozen[0]
-    for s in frozen[1:]:
-        distribution = np.multiply.outer(distribution, s)
-    distribution = np.array(distribution)
-    distribution.setflags(write=False)
+    frozen, distribution = frozen_profile(strategies)
     out_values = np.array(values, dtype=np.float64)
     out_values.setflags(write=False)
-    return StageSolution(out_values, distribution, tuple(frozen), gap)
+    return StageSolution(out_values, distribution, frozen, gap)

@@ -73,6 +73,7 @@ import numpy as np
 
 from gametheory.fast.solution import StageSolution
 from gametheory.game import FloatArray
+from marl._exploration_kernels import accumulate_regrets
 from marl.markov_game import InvalidConfigurationError
 from marl.registry import Registry, UnknownNameError
 
@@ -268,7 +269,6 @@ class RegretMatchingSelection(_Base):
                 deviations[a, i, :m] = base + strides[i] * np.arange(m)
                 deviations[a, i, m:] = a
         self._deviations = deviations
-        self._agent_rows = np.arange(n)[:, None]
 
     @property
     def regrets(self) -> FloatArray:
@@ -320,9 +320,8 @@ class RegretMatchingSelection(_Base):
         self.visits[state] += 1
         flat = self._flat[joint_action]
         stage = view.q[:, state].reshape(len(self.action_counts), -1)  # (n, A)
-        # counterfactual[i, b] = Q_i(s, b, a_-i), the played action's value subtracted
-        counterfactual = stage[self._agent_rows, self._deviations[flat]]
-        self.cumulative[:, state] += counterfactual - stage[:, flat, None]
+        # += Q_i(s, b, a_-i) - Q_i(s, a), one compiled pass (the numpy twin gives the same bits)
+        accumulate_regrets(stage, self._deviations[flat], self.cumulative[:, state], flat)
 
     def state_dict(self) -> dict[str, np.ndarray]:
         return {"cumulative": self.cumulative.copy(), "visits": self.visits.copy()}

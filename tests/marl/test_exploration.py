@@ -161,3 +161,34 @@ def test_invalid_exploration_configurations():
         JointQLearner(2, (2, 2), "friend", exploration=rm)
     with pytest.raises(InvalidConfigurationError, match="cumulative"):
         rm.load_state_dict({"cumulative": np.zeros(3), "visits": np.zeros(2)})
+
+
+@settings(max_examples=100)
+@given(
+    st.sampled_from([(3, 3, 3), (2, 3), (4,), (2, 2, 3)]),
+    st.sampled_from(["normal", "integer", "mixed-scales", "signed-zeros"]),
+    seeds,
+)
+def test_compiled_regret_update_is_the_numpy_twin_bit_for_bit(action_counts, kind, seed):
+    """RM-STATE-4: the compiled per-step regret update adds the same bits to the cumulative
+    regrets as its numpy twin (the former code), for every joint action played."""
+    from marl._exploration_kernels import accumulate_regrets, accumulate_regrets_numpy
+
+    rng = np.random.default_rng(seed)
+    policy = RegretMatchingSelection()
+    policy.bind(2, action_counts)
+    n, joints = len(action_counts), int(np.prod(action_counts))
+    if kind == "normal":
+        stage = rng.normal(size=(n, joints))
+    elif kind == "integer":
+        stage = rng.integers(-2, 3, size=(n, joints)).astype(float)
+    elif kind == "mixed-scales":
+        stage = rng.normal(size=(n, joints)) * 10.0 ** rng.integers(-12, 13, size=(n, joints))
+    else:
+        stage = rng.choice([0.0, -0.0, 1.0, -1e-300], size=(n, joints))
+    start = rng.normal(size=(n, max(action_counts))) * 10.0 ** rng.integers(-3, 4)
+    for flat in range(joints):
+        got, expected = start.copy(), start.copy()
+        accumulate_regrets(stage, policy._deviations[flat], got, flat)
+        accumulate_regrets_numpy(stage, policy._deviations[flat], expected, flat)
+        assert got.tobytes() == expected.tobytes()

@@ -88,6 +88,7 @@ nav:
   - Explanation:
       - Architecture: architecture.md
       - The soccer case study: case_study.md
+      - "Performance: what is measured, and how": performance.md
       - Proof notes:
           - proofs_notes/README.md
           - proofs_notes/equilibrium_gaps.md

@@ -16,7 +16,9 @@ teams, no evaluation) on a 1-worker and on a 2-worker ``LocalCluster`` in the sa
 that both write the same rows, and prints the speed-up (target: at least 1.8x). The machine may
 be shared, so it also prints the CPU time the workers used and the cores they had on average
 (CPU time / wall time): a speed-up below target with fewer than 2 cores in use means the
-machine was busy, not that the scheduler was slow.
+machine was busy, not that the scheduler was slow. Seeds differ in length, so it also prints the
+best speed-up any schedule of these seeds on 2 workers allows: their match times in the 1-worker
+run, summed, over the larger of half that sum and the longest seed.
 """
 
 from __future__ import annotations
@@ -98,6 +100,13 @@ def scaling(root: Path, seeds: int, matches: int) -> None:
         folder = root / f"scale-{workers}"
         text = (folder / "matches.csv").read_text().splitlines()
         wall_column = text[0].split(",").index("wall_time")
+        if workers == 1:  # each seed's time alone, for the best speed-up these tasks allow
+            seconds: dict[str, float] = {}
+            for line in text[1:]:
+                cells = line.split(",")
+                seconds[cells[0]] = seconds.get(cells[0], 0.0) + float(cells[wall_column])
+            total, longest = sum(seconds.values()), max(seconds.values())
+            best = total / max(total / 2, longest)
         rows[workers] = [",".join(c for k, c in enumerate(line.split(",")) if k != wall_column)
                          for line in text]
         cpus[workers] = _children_cpu() - before  # the run closed the cluster
@@ -109,6 +118,8 @@ def scaling(root: Path, seeds: int, matches: int) -> None:
               f"CPU {cpus[workers]:6.2f} s, cores in use {cpus[workers] / walls[workers]:.2f}")
     print(f"  speed-up {speedup:.2f}x   target >= {SPEEDUP_TARGET}x: "
           f"{'met' if speedup >= SPEEDUP_TARGET else 'MISSED'}")
+    print(f"  the seeds' own match times (1 worker) sum to {total:.1f} s, the longest "
+          f"{longest:.1f} s: no schedule on 2 workers does better than {best:.2f}x")
 
 
 def main(argv: list[str] | None = None) -> int:

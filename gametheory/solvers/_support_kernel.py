@@ -55,6 +55,19 @@ def _next_combination(indices: Any, size: int) -> int:
 
 
 @_jit
+def _pivot(work: Any, t: int, k: int) -> tuple[int, float]:
+    """Partial pivoting on column ``t`` of rows ``t .. k-1``: the first row of largest
+    ``|work[r, t]|`` and that magnitude."""
+    best = abs(work[t, t])
+    row = t
+    for r in range(t + 1, k):
+        if abs(work[r, t]) > best:
+            best = abs(work[r, t])
+            row = r
+    return row, best
+
+
+@_jit
 def _factor_prefix(
     differences: Any, columns: Any, work: Any, swaps: Any, pivot_tol: float
 ) -> bool:
@@ -75,12 +88,7 @@ def _factor_prefix(
         work[k - 1, c] = 1.0
     work[k - 1, k - 1] = 1.0
     for t in range(k - 1):
-        best = abs(work[t, t])
-        row = t
-        for r in range(t + 1, k):
-            if abs(work[r, t]) > best:
-                best = abs(work[r, t])
-                row = r
+        row, best = _pivot(work, t, k)
         if not best > pivot_tol:
             return False
         swaps[t] = row
@@ -163,12 +171,7 @@ def _solve_indifference(
         work[k - 1, c] = 1.0
     work[k - 1, k] = 1.0
     for t in range(k):
-        best = abs(work[t, t])
-        row = t
-        for r in range(t + 1, k):
-            if abs(work[r, t]) > best:
-                best = abs(work[r, t])
-                row = r
+        row, best = _pivot(work, t, k)
         if not best > pivot_tol:
             return np.nan
         if row != t:

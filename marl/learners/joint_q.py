@@ -54,6 +54,7 @@ from numpy.typing import ArrayLike
 from gametheory.fast.solution import StageSolution
 from gametheory.game import FloatArray
 from marl.exploration import Exploration, Uniform
+from marl.learners._joint_q_kernels import q_update, q_update_numpy
 from marl.learners._state import check_state_arrays
 from marl.learners.learning_rates import InverseVisits, LearningRate
 from marl.markov_game import DEFAULT_GAMMA, InvalidConfigurationError, check_joint_action
@@ -310,13 +311,16 @@ class JointQLearner:
         visits = self._visits[state, flat_action] + 1
         self._visits[state, flat_action] = visits
         alpha = self.learning_rate(int(visits), self.steps)
-        target = self._scale * rewards
-        if not done:
-            if self._dirty[next_state]:
-                self._solve(next_state)
-            target = target + self.gamma * self._values[next_state]
-        row = self._q[state, flat_action]
-        row += alpha * (target - row)
+        if not done and self._dirty[next_state]:
+            self._solve(next_state)
+        # JQ-UPDATE-2: one compiled pass, the same bits as the numpy twin (the former code),
+        # which still takes rewards the kernel would read wrongly (another shape or dtype)
+        update = q_update if (
+            type(rewards) is np.ndarray and rewards.shape == self._reward_shape
+            and rewards.dtype == np.float64
+        ) else q_update_numpy
+        update(self._q, self._values, state, flat_action, rewards, next_state, not done, alpha,
+               self._scale, self.gamma)
         self._dirty[state] = True
         self.steps += 1
 

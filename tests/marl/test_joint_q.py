@@ -9,10 +9,13 @@ import io
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gametheory.errors import NotApplicableError
 from gametheory.fast.solution import StageSolution
 from gametheory.game import NormalFormGame
+from gametheory.testing import seeds
 from marl.envs import GridSoccer, RepeatedGame
 from marl.exploration import RegretMatchingSelection
 from marl.learners import (
@@ -236,3 +239,40 @@ def test_three_agent_team_learner_with_regret_matching():
     restored.load_state_dict(learner.state_dict())
     for key, value in learner.state_dict().items():
         np.testing.assert_array_equal(restored.state_dict()[key], value)
+
+
+@settings(max_examples=100)
+@given(
+    st.integers(1, 4),
+    st.sampled_from(["normal", "integer", "mixed-scales", "signed-zeros"]),
+    st.booleans(),
+    seeds,
+)
+def test_compiled_q_update_is_the_numpy_twin_bit_for_bit(n, kind, bootstrap, seed):
+    """JQ-UPDATE-2: the compiled table update writes the same bits as its numpy twin (the
+    former code), with and without the bootstrap term."""
+    from marl.learners._joint_q_kernels import q_update, q_update_numpy
+
+    rng = np.random.default_rng(seed)
+
+    def draw(shape):
+        if kind == "normal":
+            return rng.normal(size=shape)
+        if kind == "integer":
+            return rng.integers(-2, 3, size=shape).astype(float)
+        if kind == "mixed-scales":
+            return rng.normal(size=shape) * 10.0 ** rng.integers(-12, 13, size=shape)
+        return rng.choice([0.0, -0.0, 1.0, -1e-300, 1e300], size=shape)
+
+    q, values = draw((3, 5, n)), draw((3, n))
+    for _ in range(20):
+        state, next_state, flat = int(rng.integers(3)), int(rng.integers(3)), int(rng.integers(5))
+        # six rewards, two teams' views: the kernel also reads a slice
+        rewards = draw(2 * n)[:n]
+        alpha = float(rng.choice([1.0, 0.5, 1.0 / 3.0, rng.random()]))
+        scale, gamma = float(rng.choice([1.0, 0.1])), float(rng.choice([0.0, 0.9, 0.99]))
+        expected = q.copy()
+        q_update_numpy(expected, values, state, flat, rewards, next_state, bootstrap, alpha,
+                       scale, gamma)
+        q_update(q, values, state, flat, rewards, next_state, bootstrap, alpha, scale, gamma)
+        assert q.tobytes() == expected.tobytes()

@@ -73,7 +73,12 @@ import numpy as np
 
 from gametheory.fast.solution import StageSolution
 from gametheory.game import FloatArray
-from marl._exploration_kernels import accumulate_regrets
+from marl._exploration_kernels import (
+    draw_regret_matching,
+    draw_regret_matching_python,
+    observe_regrets,
+    observe_regrets_numpy,
+)
 from marl.markov_game import InvalidConfigurationError
 from marl.registry import Registry, UnknownNameError
 
@@ -269,6 +274,11 @@ class RegretMatchingSelection(_Base):
                 deviations[a, i, :m] = base + strides[i] * np.arange(m)
                 deviations[a, i, m:] = a
         self._deviations = deviations
+        self._counts = np.array(self.action_counts, dtype=np.int64)
+        self._strides = np.array(strides, dtype=np.int64)
+        self._q_seen: FloatArray | None = None
+        self._q_rows: FloatArray | None = None
+        self._q_compiled = False
 
     @property
     def regrets(self) -> FloatArray:
@@ -293,35 +303,30 @@ class RegretMatchingSelection(_Base):
         weights ``w = [R_i(s, .)]^+`` (all ones when none is positive), the rule of
         :func:`marl.matrix.base.sample_from_weights`.
         """
-        # plain floats: on a handful of actions a Python loop is several times faster than
-        # numpy calls, and the running sum is the same left-to-right sum as numpy's cumsum
-        rows = self.cumulative[:, state].tolist()
-        us = uniforms.tolist() if isinstance(uniforms, np.ndarray) else list(uniforms)
-        actions = []
-        for i, m in enumerate(self.action_counts):
-            weights = [r if r > 0.0 else 0.0 for r in rows[i][:m]]
-            total = 0.0
-            for w in weights:
-                total += w
-            if not total > 0.0:
-                actions.append(min(int(us[i] * m), m - 1))
-                continue
-            threshold = us[i] * total
-            running, k = 0.0, m - 1
-            for b, w in enumerate(weights):
-                running += w
-                if running > threshold:
-                    k = b
-                    break
-            actions.append(k)
-        return tuple(actions)
+        # RM-STATE-5: one compiled pass; the plain-float twin (the former code) takes the rest
+        # (other containers, uniforms outside [0, 1), a bad state, which it reports)
+        if (type(uniforms) is np.ndarray and uniforms.dtype == np.float64
+                and uniforms.ndim == 1 and uniforms.shape[0] >= len(self.action_counts)):
+            flat = draw_regret_matching(self.cumulative, state, self._counts, self._strides,
+                                        uniforms)
+            if flat >= 0:
+                return self._joints[flat]
+        return draw_regret_matching_python(self.cumulative, state, self.action_counts, uniforms)
 
     def observe(self, view: LearnerView, state: int, joint_action: tuple[int, ...]) -> None:
-        self.visits[state] += 1
         flat = self._flat[joint_action]
-        stage = view.q[:, state].reshape(len(self.action_counts), -1)  # (n, A)
-        # += Q_i(s, b, a_-i) - Q_i(s, a), one compiled pass (the numpy twin gives the same bits)
-        accumulate_regrets(stage, self._deviations[flat], self.cumulative[:, state], flat)
+        q = view.q
+        if q is not self._q_seen:
+            # (n, S, A) once per table: the learner hands out one read-only view of its tables
+            rows = q.reshape(len(self.action_counts), self.n_states, -1)
+            viewed = q.dtype == np.float64 and np.may_share_memory(rows, q)
+            self._q_seen, self._q_rows, self._q_compiled = q, rows, viewed
+        # += Q_i(s, b, a_-i) - Q_i(s, a) and the visit, one compiled pass (RM-STATE-4); a copied
+        # reshape or another dtype, or a bad state (which it reports), takes the numpy twin
+        if not (self._q_compiled and observe_regrets(
+                self._q_rows, self._deviations, self.cumulative, self.visits, state, flat)):
+            observe_regrets_numpy(q.reshape(len(self.action_counts), self.n_states, -1),
+                                  self._deviations, self.cumulative, self.visits, state, flat)
 
     def state_dict(self) -> dict[str, np.ndarray]:
         return {"cumulative": self.cumulative.copy(), "visits": self.visits.copy()}

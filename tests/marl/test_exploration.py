@@ -163,6 +163,16 @@ def test_invalid_exploration_configurations():
         rm.load_state_dict({"cumulative": np.zeros(3), "visits": np.zeros(2)})
 
 
+def _stage_values(rng, kind, shape):
+    if kind == "normal":
+        return rng.normal(size=shape)
+    if kind == "integer":
+        return rng.integers(-2, 3, size=shape).astype(float)
+    if kind == "mixed-scales":
+        return rng.normal(size=shape) * 10.0 ** rng.integers(-12, 13, size=shape)
+    return rng.choice([0.0, -0.0, 1.0, -1e-300], size=shape)
+
+
 @settings(max_examples=100)
 @given(
     st.sampled_from([(3, 3, 3), (2, 3), (4,), (2, 2, 3)]),
@@ -171,24 +181,64 @@ def test_invalid_exploration_configurations():
 )
 def test_compiled_regret_update_is_the_numpy_twin_bit_for_bit(action_counts, kind, seed):
     """RM-STATE-4: the compiled per-step regret update adds the same bits to the cumulative
-    regrets as its numpy twin (the former code), for every joint action played."""
-    from marl._exploration_kernels import accumulate_regrets, accumulate_regrets_numpy
+    regrets (and the same visit) as its numpy twin (the former code), for every joint action
+    played, on tables read through a strided view as the learner hands them out."""
+    from marl._exploration_kernels import observe_regrets, observe_regrets_numpy
 
     rng = np.random.default_rng(seed)
     policy = RegretMatchingSelection()
-    policy.bind(2, action_counts)
+    policy.bind(3, action_counts)
     n, joints = len(action_counts), int(np.prod(action_counts))
-    if kind == "normal":
-        stage = rng.normal(size=(n, joints))
-    elif kind == "integer":
-        stage = rng.integers(-2, 3, size=(n, joints)).astype(float)
-    elif kind == "mixed-scales":
-        stage = rng.normal(size=(n, joints)) * 10.0 ** rng.integers(-12, 13, size=(n, joints))
-    else:
-        stage = rng.choice([0.0, -0.0, 1.0, -1e-300], size=(n, joints))
-    start = rng.normal(size=(n, max(action_counts))) * 10.0 ** rng.integers(-3, 4)
+    # stored (S, A, n) and read (n, S, A), as JointQLearner keeps its tables
+    q = np.moveaxis(_stage_values(rng, kind, (3, joints, n)), -1, 0)
+    start = rng.normal(size=(n, 3, max(action_counts))) * 10.0 ** rng.integers(-3, 4)
+    visits = rng.integers(0, 5, size=3)
     for flat in range(joints):
+        state = int(rng.integers(-3, 3))
         got, expected = start.copy(), start.copy()
-        accumulate_regrets(stage, policy._deviations[flat], got, flat)
-        accumulate_regrets_numpy(stage, policy._deviations[flat], expected, flat)
+        got_visits, expected_visits = visits.copy(), visits.copy()
+        assert observe_regrets(q, policy._deviations, got, got_visits, state, flat)
+        observe_regrets_numpy(q, policy._deviations, expected, expected_visits, state, flat)
         assert got.tobytes() == expected.tobytes()
+        assert got_visits.tolist() == expected_visits.tolist()
+    assert not observe_regrets(q, policy._deviations, start, visits, 3, 0)
+
+
+@settings(max_examples=100)
+@given(
+    st.sampled_from([(3, 3, 3), (2, 3), (4,), (2, 2, 3)]),
+    st.sampled_from(["normal", "integer", "mixed-scales", "signed-zeros"]),
+    seeds,
+)
+def test_compiled_regret_draw_is_the_plain_float_twin(action_counts, kind, seed):
+    """RM-STATE-5: the compiled draw of regret matching picks the joint action of its
+    plain-float twin (the former code) for every state and uniform numbers, including
+    uniforms on the cumulative weights' boundaries, and reports uniforms outside [0, 1)."""
+    from marl._exploration_kernels import draw_regret_matching, draw_regret_matching_python
+
+    rng = np.random.default_rng(seed)
+    policy = RegretMatchingSelection()
+    policy.bind(4, action_counts)
+    n = len(action_counts)
+    policy.cumulative[...] = _stage_values(rng, kind, policy.cumulative.shape)
+    policy.cumulative[:, 0] = 0.0  # the uniform fallback
+    counts = np.array(action_counts, dtype=np.int64)
+    strides = np.array([int(np.prod(action_counts[i + 1:])) for i in range(n)], dtype=np.int64)
+    for _ in range(50):
+        state = int(rng.integers(-4, 4))
+        us = rng.random(n)
+        if rng.random() < 0.3:  # a uniform that lands on a cumulative weight's boundary
+            m = action_counts[0]
+            us[0] = float(rng.integers(m)) / m
+        flat = draw_regret_matching(policy.cumulative, state, counts, strides, us)
+        expected = draw_regret_matching_python(policy.cumulative, state, action_counts, us)
+        assert policy._joints[flat] == expected
+        assert policy.sample_with(state, us) == expected
+        assert policy.sample_with(state, us.tolist()) == expected
+    bad = np.full(n, 1.0)
+    assert draw_regret_matching(policy.cumulative, 0, counts, strides, bad) == -1
+    assert draw_regret_matching(policy.cumulative, 4, counts, strides, us) == -1
+    assert policy.sample_with(0, bad) == draw_regret_matching_python(
+        policy.cumulative, 0, action_counts, bad)
+    with pytest.raises(IndexError):
+        policy.sample_with(4, us)

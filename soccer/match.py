@@ -66,22 +66,9 @@ from gametheory.errors import GameTheoryError
 from marl.experiment import interrupts
 
 __all__ = [
-    "GOALS_PER_MATCH",
-    "MAX_MATCH_TIME",
-    "N_BEHAVIOURS",
-    "JointLearner",
-    "LearningTeam",
-    "MatchError",
-    "MatchOutcome",
-    "Team",
-    "World",
-    "greedy_actions",
-    "joint_coverage",
-    "most_likely_actions",
-    "play_match",
-    "policy_changes",
-    "policy_entropy",
-    "q_change",
+    "GOALS_PER_MATCH", "MAX_MATCH_TIME", "N_BEHAVIOURS", "JointLearner", "LearningTeam",
+    "MatchError", "MatchOutcome", "Team", "World", "greedy_actions", "joint_coverage",
+    "most_likely_actions", "play_match", "policy_changes", "policy_entropy", "q_change"
 ]
 
 #: Goals in total that end a match (the paper's ten-point matches).
@@ -182,8 +169,11 @@ class LearningTeam:
         self, state: int, actions: IntArray, rewards: FloatArray, next_state: int
     ) -> None:
         if not self.frozen:
-            # A goal is not terminal: play resumes from the centre (CASE-MATCH-3).
-            self.learner.observe(state, tuple(int(a) for a in actions), rewards, next_state, False)
+            # A goal is not terminal: play resumes from the centre (CASE-MATCH-3). Integer
+            # arrays convert in one call, anything else item by item.
+            ints = isinstance(actions, np.ndarray) and actions.dtype.kind in "iu"
+            joint = tuple(actions.tolist() if ints else (int(a) for a in actions))
+            self.learner.observe(state, joint, rewards, next_state, False)
 
     def probabilities(self, state: int, world: Any = None) -> tuple[FloatArray, ...]:
         """Each robot's behaviour probabilities of the selection rule at ``state``."""
@@ -453,18 +443,24 @@ def play_match(
         seen_b[s_b] = True
         actions[:3] = team_a.act(s_a, world, rngs[1])
         actions[3:] = team_b.act(s_b, world, rngs[2])
+        a = actions.tolist()  # Python ints: cheaper than numpy scalars, the same indices
         if tried_a is not None:
-            tried_a[s_a, (actions[0] * 3 + actions[1]) * 3 + actions[2]] = True
+            tried_a[s_a, (a[0] * 3 + a[1]) * 3 + a[2]] = True
         if tried_b is not None:
-            tried_b[s_b, (actions[3] * 3 + actions[4]) * 3 + actions[5]] = True
+            tried_b[s_b, (a[3] * 3 + a[4]) * 3 + a[5]] = True
         result = world.step(actions.copy())
         decisions += 1
         n_a, n_b = _team_states(result)
         rewards = np.asarray(result.rewards, dtype=float)
         team_a.observe(s_a, actions[:3].copy(), rewards[:3], n_a)
         team_b.observe(s_b, actions[3:].copy(), rewards[3:], n_b)
-        reward_a += float(rewards[:3].sum())
-        reward_b += float(rewards[3:].sum())
+        if rewards.shape == (6,):  # numpy's sum of three floats, ((0 + r0) + r1) + r2
+            r = rewards.tolist()
+            reward_a += ((0.0 + r[0]) + r[1]) + r[2]
+            reward_b += ((0.0 + r[3]) + r[4]) + r[5]
+        else:
+            reward_a += float(rewards[:3].sum())
+            reward_b += float(rewards[3:].sum())
         goal = int(result.goal)
         if goal > 0:
             goals_a += 1

@@ -63,6 +63,8 @@ from marl.stage import ValueOperator
 
 __all__ = ["JointQLearner"]
 
+_FLOAT64 = np.dtype(np.float64)
+
 
 def _check_sizes(n_states: int, action_counts: Sequence[int]) -> tuple[int, tuple[int, ...]]:
     if int(n_states) < 1:
@@ -316,8 +318,8 @@ class JointQLearner:
         # JQ-UPDATE-2: one compiled pass, the same bits as the numpy twin (the former code),
         # which still takes rewards the kernel would read wrongly (another shape or dtype)
         update = q_update if (
-            type(rewards) is np.ndarray and rewards.shape == self._reward_shape
-            and rewards.dtype == np.float64
+            type(rewards) is np.ndarray and rewards.dtype is _FLOAT64
+            and rewards.shape == self._reward_shape
         ) else q_update_numpy
         update(self._q, self._values, state, flat_action, rewards, next_state, not done, alpha,
                self._scale, self.gamma)

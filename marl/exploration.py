@@ -294,7 +294,10 @@ class RegretMatchingSelection(_Base):
         return tuple(out)
 
     def sample(self, view: LearnerView, state: int, rng: np.random.Generator) -> tuple[int, ...]:
-        return self.sample_with(state, rng.random(len(self.action_counts)))
+        uniforms = rng.random(len(self.action_counts))
+        # sample_with's compiled pass without its checks: these uniforms are float64 in [0, 1)
+        flat = draw_regret_matching(self.cumulative, state, self._counts, self._strides, uniforms)
+        return self._joints[flat] if flat >= 0 else self.sample_with(state, uniforms)
 
     def sample_with(self, state: int, uniforms: FloatArray) -> tuple[int, ...]:
         """The joint action drawn with one uniform number in ``[0, 1)`` per agent.

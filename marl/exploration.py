@@ -183,7 +183,7 @@ class Uniform(_Base):
         return tuple(p.copy() for p in self._uniform)
 
     def sample(self, view: LearnerView, state: int, rng: np.random.Generator) -> tuple[int, ...]:
-        return self._uniform_joint(rng)
+        return self._joints[self._uniform_flat(rng)]
 
     def sample_flat(self, view: LearnerView, state: int, rng: np.random.Generator) -> int:
         return self._uniform_flat(rng)

@@ -179,6 +179,7 @@ class JointQLearner:
         self._values = np.zeros((self.n_states, self.n_agents))
         self._dirty = np.ones(self.n_states, dtype=bool)
         self._solutions: list[StageSolution | None] = [None] * self.n_states
+        self._stage_shape = (self.n_agents, *self.action_counts)
         self._strides = tuple(
             int(np.prod(self.action_counts[i + 1 :])) for i in range(self.n_agents)
         )
@@ -236,7 +237,7 @@ class JointQLearner:
         return self._values.copy()
 
     def _solve(self, state: int) -> None:
-        stage = self._q[state].T.reshape((self.n_agents, *self.action_counts))
+        stage = self._q[state].T.reshape(self._stage_shape)
         solution = self.operator(np.ascontiguousarray(stage))
         self._solutions[state] = solution
         self._values[state] = solution.values
@@ -310,9 +311,9 @@ class JointQLearner:
     ) -> None:
         """:meth:`observe` with a flat joint action and ``rewards`` already a float array."""
         self.exploration.observe(self, state, self._joints[flat_action])
-        visits = self._visits[state, flat_action] + 1
+        visits = self._visits.item(state, flat_action) + 1
         self._visits[state, flat_action] = visits
-        alpha = self.learning_rate(int(visits), self.steps)
+        alpha = self.learning_rate(visits, self.steps)
         if not done and self._dirty[next_state]:
             self._solve(next_state)
         # JQ-UPDATE-2: one compiled pass, the same bits as the numpy twin (the former code),

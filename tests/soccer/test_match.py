@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from soccer.match import (
     LearningTeam,
@@ -436,3 +438,35 @@ def test_a_swallowed_interrupt_stops_the_match_at_the_next_decision() -> None:
         play_match(FakeWorld(p=0.0), team, ShootTeam(), rngs=_rngs(0), goals_per_match=1,
                    max_match_time=50.0)
     assert stopped.value.signum == 2 and team.decisions == 5
+
+
+@settings(max_examples=50)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["normal", "signed-zeros", "mixed-scales"]))
+def test_reward_sums_are_numpys_sums_bit_for_bit(seed, kind):
+    """The match adds each decision's team rewards in plain floats; the totals are the bits of
+    the former ``float(rewards[:3].sum())`` accumulation, signed zeros included."""
+    rng = np.random.default_rng(seed)
+    draws = []
+
+    class RandomRewards(FakeWorld):
+        def step(self, actions: np.ndarray) -> SimpleNamespace:
+            result = super().step(actions)
+            if kind == "normal":
+                rewards = rng.normal(size=6)
+            elif kind == "signed-zeros":
+                rewards = rng.choice([0.0, -0.0, 1.0, -1.0, 0.1, -1e-300], size=6)
+            else:
+                rewards = rng.normal(size=6) * 10.0 ** rng.integers(-15, 16, size=6)
+            draws.append(rewards)
+            return SimpleNamespace(team_states=result.team_states, rewards=rewards,
+                                   goal=result.goal, time=result.time)
+
+    world = RandomRewards(p=0.2)
+    g = np.random.default_rng(seed)
+    out = play_match(world, ShootTeam(), ShootTeam(), rngs=(g, g, g), goals_per_match=3)
+    total_a = total_b = 0.0
+    for rewards in draws:
+        total_a += float(rewards[:3].sum())
+        total_b += float(rewards[3:].sum())
+    assert math.copysign(1.0, out.reward_a) == math.copysign(1.0, total_a / 3.0)
+    assert (out.reward_a, out.reward_b) == (total_a / 3.0, total_b / 3.0)

@@ -54,6 +54,7 @@ from numpy.typing import ArrayLike
 from gametheory.fast.solution import StageSolution
 from gametheory.game import FloatArray
 from marl.exploration import Exploration, Uniform
+from marl.learners._joint_q_kernels import q_update, q_update_numpy
 from marl.learners._state import check_state_arrays
 from marl.learners.learning_rates import InverseVisits, LearningRate
 from marl.markov_game import DEFAULT_GAMMA, InvalidConfigurationError, check_joint_action
@@ -61,6 +62,8 @@ from marl.operators import make_operator
 from marl.stage import ValueOperator
 
 __all__ = ["JointQLearner"]
+
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _check_sizes(n_states: int, action_counts: Sequence[int]) -> tuple[int, tuple[int, ...]]:
@@ -176,6 +179,7 @@ class JointQLearner:
         self._values = np.zeros((self.n_states, self.n_agents))
         self._dirty = np.ones(self.n_states, dtype=bool)
         self._solutions: list[StageSolution | None] = [None] * self.n_states
+        self._stage_shape = (self.n_agents, *self.action_counts)
         self._strides = tuple(
             int(np.prod(self.action_counts[i + 1 :])) for i in range(self.n_agents)
         )
@@ -233,7 +237,7 @@ class JointQLearner:
         return self._values.copy()
 
     def _solve(self, state: int) -> None:
-        stage = self._q[state].T.reshape((self.n_agents, *self.action_counts))
+        stage = self._q[state].T.reshape(self._stage_shape)
         solution = self.operator(np.ascontiguousarray(stage))
         self._solutions[state] = solution
         self._values[state] = solution.values
@@ -307,16 +311,19 @@ class JointQLearner:
     ) -> None:
         """:meth:`observe` with a flat joint action and ``rewards`` already a float array."""
         self.exploration.observe(self, state, self._joints[flat_action])
-        visits = self._visits[state, flat_action] + 1
+        visits = self._visits.item(state, flat_action) + 1
         self._visits[state, flat_action] = visits
-        alpha = self.learning_rate(int(visits), self.steps)
-        target = self._scale * rewards
-        if not done:
-            if self._dirty[next_state]:
-                self._solve(next_state)
-            target = target + self.gamma * self._values[next_state]
-        row = self._q[state, flat_action]
-        row += alpha * (target - row)
+        alpha = self.learning_rate(visits, self.steps)
+        if not done and self._dirty[next_state]:
+            self._solve(next_state)
+        # JQ-UPDATE-2: one compiled pass, the same bits as the numpy twin (the former code),
+        # which still takes rewards the kernel would read wrongly (another shape or dtype)
+        update = q_update if (
+            type(rewards) is np.ndarray and rewards.dtype is _FLOAT64
+            and rewards.shape == self._reward_shape
+        ) else q_update_numpy
+        update(self._q, self._values, state, flat_action, rewards, next_state, not done, alpha,
+               self._scale, self.gamma)
         self._dirty[state] = True
         self.steps += 1
 

@@ -41,6 +41,7 @@ __all__ = [
     "bimatrix_result",
     "verified_nash_result",
     "verify_bimatrix",
+    "zero_sum_result",
 ]
 
 
@@ -120,6 +121,44 @@ class ZeroSumResult:
     @property
     def success(self) -> bool:
         return self.status is Status.SUCCESS
+
+
+def zero_sum_result(
+    status: Status,
+    method: str,
+    solver: str,
+    value: float,
+    strategies: Profile,
+    gap: float,
+    dual_value: float,
+    message: str,
+) -> ZeroSumResult:
+    """``ZeroSumResult(status, method, ..., message)``, built without the dataclass's
+    ``__init__``.
+
+    A frozen dataclass sets each of its fields by ``object.__setattr__``; for the eight fields
+    of a zero-sum result that costs as much as solving a 3 x 3 game. The fields are stored
+    in the instance's ``__dict__`` at once instead: equality, ``repr``, pickling and
+    ``dataclasses.replace`` see the same object as the constructor would give.
+
+    Examples
+    --------
+    >>> r = zero_sum_result(Status.SUCCESS, "m", "s", 0.5, (), 0.0, 0.5, "")
+    >>> r == ZeroSumResult(Status.SUCCESS, "m", "s", 0.5, (), 0.0, 0.5, "")
+    True
+    """
+    result = object.__new__(ZeroSumResult)
+    object.__setattr__(result, "__dict__", {
+        "status": status,
+        "method": method,
+        "solver": solver,
+        "value": value,
+        "strategies": strategies,
+        "gap": gap,
+        "dual_value": dual_value,
+        "message": message,
+    })
+    return result
 
 
 @dataclass(frozen=True)

@@ -8,11 +8,17 @@ from gametheory.errors import InvalidGameError, NotApplicableError
 from gametheory.game import FloatArray, NormalFormGame
 from gametheory.tolerances import SUPPORT_TOL
 
-__all__ = ["bimatrix", "degeneracy_cause", "positive_bimatrix", "positive_matrices"]
+__all__ = [
+    "bimatrix",
+    "degeneracy_cause",
+    "positive_bimatrix",
+    "positive_matrices",
+    "two_player_payoffs",
+]
 
 
-def bimatrix(game: NormalFormGame, method: str) -> tuple[FloatArray, FloatArray]:
-    """The row and column players' payoff matrices of a two-player game.
+def two_player_payoffs(game: NormalFormGame, method: str) -> FloatArray:
+    """The payoff tensor ``(2, m, n)`` of a two-player game.
 
     Raises
     ------
@@ -21,11 +27,19 @@ def bimatrix(game: NormalFormGame, method: str) -> tuple[FloatArray, FloatArray]
     """
     if not isinstance(game, NormalFormGame):
         raise InvalidGameError(f"`game` must be a NormalFormGame; got {type(game).__name__}")
-    if game.n_players != 2:
+    payoffs = game.payoffs
+    if payoffs.shape[0] != 2:
         raise NotApplicableError(
             f"{method} needs a two-player game; got a game of {game.n_players} player(s)"
         )
-    return game.payoffs[0], game.payoffs[1]
+    return payoffs
+
+
+def bimatrix(game: NormalFormGame, method: str) -> tuple[FloatArray, FloatArray]:
+    """The row and column players' payoff matrices of a two-player game (the checks of
+    :func:`two_player_payoffs`)."""
+    payoffs = two_player_payoffs(game, method)
+    return payoffs[0], payoffs[1]
 
 
 def positive_bimatrix(game: NormalFormGame, method: str) -> tuple[FloatArray, FloatArray, float]:

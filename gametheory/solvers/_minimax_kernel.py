@@ -75,7 +75,9 @@ def minimax_solve(a: Any) -> tuple[int, Any, Any, float, float]:
 
 
 @njit
-def zero_sum_solve(payoffs: Any, rounding_tol: float, relative: float, unit: float) -> Any:
+def zero_sum_solve(
+    payoffs: Any, out: Any, rounding_tol: float, relative: float, unit: float
+) -> tuple[int, float, float, float, bool, float, float, float, float]:
     """The whole dense-simplex path of ``solve_zero_sum`` on the tensor ``(A, B) = payoffs``.
 
     1. ``A + B`` must be constant to ``rounding_tol`` times the largest absolute payoff, else
@@ -85,9 +87,12 @@ def zero_sum_solve(payoffs: Any, rounding_tol: float, relative: float, unit: flo
     3. the values mapped back to ``A``'s scale, ``(v' - 1) * span + min A``;
     4. the answer verified by the two-player gate
        (:func:`gametheory._bimatrix_gap.verify_bimatrix`, bound ``relative * unit``; a negative
-       ``unit`` is computed there), which returns the normalised strategies it checked.
+       ``unit`` is computed there), which normalises the strategies it checks.
 
-    Returns ``(status, x, y, value, dual value, gap, kept, bound, unit, low, high)``.
+    The checked strategies ``x`` and ``y`` are written into ``out[:m]`` and ``out[m:m + n]``
+    (``out`` has at least ``m + n`` entries; zeros unless the status is ``OPTIMAL``): a caller
+    that allocates one buffer and returns views of it pays for no boxed array. Returns
+    ``(status, value, dual value, gap, kept, bound, unit, low, high)``.
     """
     a = payoffs[0]
     b = payoffs[1]
@@ -105,22 +110,21 @@ def zero_sum_solve(payoffs: Any, rounding_tol: float, relative: float, unit: flo
             high = max(high, total)
             a_low = min(a_low, a[i, j])
             a_high = max(a_high, a[i, j])
-    x = np.zeros(m)
-    y = np.zeros(n)
+    out[: m + n] = 0.0
     if high - low > rounding_tol * scale:
-        return NOT_CONSTANT_SUM, x, y, np.nan, np.nan, np.inf, False, np.nan, unit, low, high
+        return NOT_CONSTANT_SUM, np.nan, np.nan, np.inf, False, np.nan, unit, low, high
     status, x, y, primal_value, dual_value = minimax_solve(a)
     if status != OPTIMAL:
-        return status, x, y, np.nan, np.nan, np.inf, False, np.nan, unit, low, high
+        return status, np.nan, np.nan, np.inf, False, np.nan, unit, low, high
     span = a_high - a_low
     span = span if span > 0.0 else 1.0
     out_x, out_y, _, gaps, verdict, bound, unit = verify_bimatrix(
         payoffs, x.reshape(1, m), y.reshape(1, n), relative, unit, False, 1e-9
     )
+    out[:m] = out_x[0]
+    out[m : m + n] = out_y[0]
     return (
         status,
-        out_x[0],
-        out_y[0],
         (primal_value - 1.0) * span + a_low,
         (dual_value - 1.0) * span + a_low,
         gaps[0],

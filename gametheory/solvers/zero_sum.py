@@ -52,11 +52,11 @@ from scipy.optimize import linprog
 
 from gametheory.errors import NotApplicableError, SolverError
 from gametheory.game import FloatArray, NormalFormGame
-from gametheory.results import Status, ZeroSumResult, verify_bimatrix
-from gametheory.solvers._bimatrix import bimatrix
+from gametheory.results import Status, ZeroSumResult, verify_bimatrix, zero_sum_result
+from gametheory.solvers._bimatrix import two_player_payoffs
 from gametheory.solvers._dense_simplex import OPTIMAL, minimax_setup, simplex_max_numpy
 from gametheory.solvers._minimax_kernel import NOT_CONSTANT_SUM, minimax_solve, zero_sum_solve
-from gametheory.tolerances import LP_TOL, ROUNDING_TOL, relative_tol
+from gametheory.tolerances import EQUILIBRIUM_TOL, LP_TOL, ROUNDING_TOL, relative_tol
 
 __all__ = ["SIMPLEX_MAX_CELLS", "solve_zero_sum"]
 
@@ -199,15 +199,20 @@ def solve_zero_sum(
     gametheory.errors.NotApplicableError: zero-sum needs a constant-sum game (A + B the same at
     every profile); A + B ranges over [0, 2]
     """
-    a, b = bimatrix(game, _METHOD)
+    payoffs = two_player_payoffs(game, _METHOD)
     if solver not in ("auto", "simplex", "highs"):
         raise ValueError(f"`solver` must be 'auto', 'simplex' or 'highs'; got {solver!r}")
-    relative = relative_tol(tol)
+    relative = EQUILIBRIUM_TOL if tol is None else relative_tol(tol)
     notes: list[str] = []
-    if solver == "simplex" or (solver == "auto" and a.size <= SIMPLEX_MAX_CELLS):
+    _, m, n = payoffs.shape
+    dense = solver == "simplex" or (solver == "auto" and m * n <= SIMPLEX_MAX_CELLS)
+    if dense:
+        # One buffer for both strategies: the compiled call fills it and returns only numbers
+        # (a boxed array costs it more than the pivots of a small game).
+        out = np.empty(m + n)
         known = game._unit
-        code, x, y, value, dual, gap, kept, bound, unit, low, high = _compiled(
-            game.payoffs, ROUNDING_TOL, relative, -1.0 if known is None else known
+        code, value, dual, gap, kept, bound, unit, low, high = _compiled(
+            payoffs, out, ROUNDING_TOL, relative, -1.0 if known is None else known
         )
         if known is None and unit >= 0.0:
             game._remember_unit(unit)
@@ -216,7 +221,8 @@ def solve_zero_sum(
         if code == OPTIMAL and (kept or solver == "simplex"):
             if not kept:
                 notes.append(f"the optimal strategies have Nash gap {gap:.3g} above {bound:.3g}")
-            return _result(kept, "dense-simplex", value, (x, y), gap, dual, notes)
+            out.setflags(write=False)
+            return _result(kept, "dense-simplex", value, (out[:m], out[m:]), gap, dual, notes)
         if code == OPTIMAL:
             notes.append("the dense simplex's answer failed verification; solved again by HiGHS")
         elif solver == "simplex":
@@ -226,8 +232,9 @@ def solve_zero_sum(
             )
         else:
             notes.append("the dense simplex stopped without an optimal basis; solved by HiGHS")
-    else:
-        total = a + b
+    a = payoffs[0]
+    if not dense:
+        total = a + payoffs[1]
         low, high = float(total.min()), float(total.max())
         if high - low > ROUNDING_TOL * game.payoff_scale:
             raise _not_constant_sum(low, high)
@@ -260,17 +267,16 @@ def _result(
     dual: float,
     notes: list[str],
 ) -> ZeroSumResult:
-    for s in strategies:
-        s.setflags(write=False)
-    return ZeroSumResult(
-        status=Status.SUCCESS if kept else Status.INACCURATE,
-        method=_METHOD,
-        solver=used,
-        value=float(value),
-        strategies=strategies,
-        gap=float(gap),
-        dual_value=float(dual),
-        message="; ".join(notes),
+    """The result of read-only ``strategies`` and the Python floats ``value``, ``gap``, ``dual``."""
+    return zero_sum_result(
+        Status.SUCCESS if kept else Status.INACCURATE,
+        _METHOD,
+        used,
+        value,
+        strategies,
+        gap,
+        dual,
+        "; ".join(notes),
     )
 
 
@@ -284,4 +290,6 @@ def _verify(
     xs, ys, _, gaps, verdict, bound = verify_bimatrix(
         game, x[None], y[None], tol=tol, deduplicate=False
     )
+    xs.setflags(write=False)
+    ys.setflags(write=False)
     return (xs[0], ys[0]), float(gaps[0]), bool(verdict[0] == 0), bound

@@ -116,9 +116,12 @@ def test_the_one_compiled_call_is_the_numpy_path_and_verifies(d, degenerate) -> 
     path gives the numpy twin's strategies and values, its gap is ``nash_gap``'s, its bound
     ``scaled(tol, payoffs)``, and it refuses a game that is not constant-sum."""
     game = _degenerate_zero_sum(d) if degenerate else d.draw(zero_sum_games(max_actions=6))
-    code, x, y, value, dual, gap, kept, limit, unit, _, _ = zero_sum_solve(
-        game.payoffs, 1e-12, EQUILIBRIUM_TOL, -1.0
+    m = game.shape[0]
+    out = np.full(sum(game.shape), np.nan)
+    code, value, dual, gap, kept, limit, unit, _, _ = zero_sum_solve(
+        game.payoffs, out, 1e-12, EQUILIBRIUM_TOL, -1.0
     )
+    x, y = out[:m], out[m:]
     twin = zero_sum._dense_simplex(game.payoffs[0], twin=True)
     assert code == OPTIMAL and twin is not None and kept
     a = game.payoffs[0]
@@ -133,7 +136,8 @@ def test_the_one_compiled_call_is_the_numpy_path_and_verifies(d, degenerate) -> 
     if a.size > 1:  # A + B = 1 + k I is not constant
         b = 1.0 - a + d.draw(integers(1, 3)) * np.eye(*a.shape)
         shifted = NormalFormGame.from_bimatrix(a, b)
-        assert zero_sum_solve(shifted.payoffs, 1e-12, EQUILIBRIUM_TOL, -1.0)[0] == NOT_CONSTANT_SUM
+        code = zero_sum_solve(shifted.payoffs, out, 1e-12, EQUILIBRIUM_TOL, -1.0)[0]
+        assert code == NOT_CONSTANT_SUM
 
 
 PENNIES = NormalFormGame.zero_sum([[1.0, -1.0], [-1.0, 1.0]])
@@ -157,7 +161,7 @@ def test_a_failed_simplex_raises_or_is_retried_by_highs(monkeypatch) -> None:
     optimal basis, ``solver="simplex"`` raises ``SolverError`` naming the next step, and
     ``auto`` solves again with HiGHS, says so and names HiGHS as the solver."""
     game = NormalFormGame.zero_sum([[2.0, -1.0], [-1.0, 1.0]])
-    stopped = (ITERATION_LIMIT, None, None, 0.0, 0.0, 0.0, False, 0.0, -1.0, 0.0, 0.0)
+    stopped = (ITERATION_LIMIT, 0.0, 0.0, 0.0, False, 0.0, -1.0, 0.0, 0.0)
     monkeypatch.setattr(zero_sum, "_compiled", lambda *args: stopped)
     with pytest.raises(SolverError, match="dense simplex stopped.*try solver='highs'"):
         solve_zero_sum(game, solver="simplex")
@@ -174,10 +178,11 @@ def test_a_wrong_simplex_answer_is_caught(monkeypatch) -> None:
     game = NormalFormGame.zero_sum([[2.0, -1.0], [-1.0, 1.0]])
     wrong = (np.array([1.0, 0.0]), np.array([1.0, 0.0]), 1.5, 1.5)  # pure (0, 0): not optimal
 
-    def answers_wrong(payoffs, rounding_tol, relative, unit):
+    def answers_wrong(payoffs, out, rounding_tol, relative, unit):
         # The compiled path with its simplex answering ``wrong``: the gate still checks it.
         (x, y), gap, kept, bound = zero_sum._verify(game, wrong, relative)
-        return OPTIMAL, x, y, 2.0, 2.0, gap, kept, bound, unit, 1.0, 1.0
+        out[:2], out[2:4] = x, y
+        return OPTIMAL, 2.0, 2.0, gap, kept, bound, unit, 1.0, 1.0
 
     monkeypatch.setattr(zero_sum, "_compiled", answers_wrong)
     result = solve_zero_sum(game)

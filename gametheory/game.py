@@ -49,6 +49,10 @@ __all__ = [
 
 Profile = tuple[FloatArray, ...]
 
+_FLOAT = np.dtype(np.float64)
+#: :func:`gametheory._game_kernels.zero_sum_tensor`, once the first zero-sum game loads it.
+_zero_sum_tensor: Any = None
+
 
 class NormalFormGame:
     """A finite game in normal form with payoffs ``payoffs[i, a_1, ..., a_n]``.
@@ -130,11 +134,13 @@ class NormalFormGame:
         largest: float,
         player_labels: Sequence[str] | None,
         action_labels: Sequence[Sequence[str]] | None,
+        unit: float | None = None,
     ) -> None:
-        """Store a payoff tensor already checked (shape, finite, bounded) and its labels."""
+        """Store a payoff tensor already checked (shape, finite, bounded), its labels and, if
+        known, its :func:`~gametheory.tolerances.payoff_unit`."""
         object.__setattr__(self, "_payoffs", readonly(array))
         object.__setattr__(self, "_scale", largest)
-        object.__setattr__(self, "_unit", None)
+        object.__setattr__(self, "_unit", unit)
         # Default labels (None) are spelled out on access: most games never need them.
         if player_labels is not None:
             player_labels = check_player_labels(player_labels, array.shape[0])
@@ -210,6 +216,18 @@ class NormalFormGame:
         >>> NormalFormGame.zero_sum([[0, 1]]).payoffs[1].tolist()
         [[-0.0, -1.0]]
         """
+        a = row_payoffs
+        if type(a) is np.ndarray and a.dtype is _FLOAT and a.ndim == 2 and a.size > 0:
+            global _zero_sum_tensor
+            if _zero_sum_tensor is None:  # compiled code is loaded on first use only
+                from gametheory._game_kernels import zero_sum_tensor as _zero_sum_tensor
+            payoffs = np.empty((2, *a.shape))
+            # One compiled pass writes (A, -A), checks it and gives M and the payoff unit.
+            largest, unit = _zero_sum_tensor(np.ascontiguousarray(a), payoffs)
+            if largest >= 0.0:  # else the general path names the offending entry
+                game = cls.__new__(cls)
+                game._set(payoffs, largest, player_labels, action_labels, unit)
+                return game
         a = real_array(row_payoffs, "row_payoffs", InvalidGameError)
         return cls.from_bimatrix(a, -a, player_labels=player_labels, action_labels=action_labels)
 

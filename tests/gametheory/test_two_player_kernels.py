@@ -233,6 +233,30 @@ def verified_pair(game, x, y):
     return verify_bimatrix(game, np.asarray(x)[None], np.asarray(y)[None])
 
 
+@given(games(max_actions=5, values=st.floats(-1e300, 1e300)), st.booleans())
+def test_a_zero_sum_game_from_a_float_matrix_keeps_numpys_scale_and_unit(game, fortran):
+    """GAME-CACHE-1: the compiled pass that builds ``(A, -A)`` from a float64 matrix gives the
+    tensor, the largest absolute payoff and the payoff unit that the list path and numpy's
+    reductions give, bit for bit, and refuses what the list path refuses, with its message."""
+    a = np.array(game.payoffs[0])
+    fast = NormalFormGame.zero_sum(np.asfortranarray(a) if fortran else a)
+    slow = NormalFormGame.zero_sum(a.tolist())
+    assert fast.payoffs.tobytes() == slow.payoffs.tobytes() and fast.payoffs.flags.c_contiguous
+    assert fast._unit is not None and slow._unit is None
+    assert fast.payoff_scale == slow.payoff_scale == float(np.max(np.abs(fast.payoffs)))
+    assert fast._payoff_unit() == slow._payoff_unit() == payoff_unit(fast.payoffs)
+    from gametheory.errors import InvalidGameError
+
+    for bad in (np.nan, np.inf, -np.inf, 2e300):
+        broken = a.copy()
+        broken.flat[-1] = bad
+        with pytest.raises(InvalidGameError) as fast_error:
+            NormalFormGame.zero_sum(broken)
+        with pytest.raises(InvalidGameError) as slow_error:
+            NormalFormGame.zero_sum(broken.tolist())
+        assert str(fast_error.value) == str(slow_error.value)
+
+
 def test_default_labels_are_spelled_out_on_access():
     """GAME-CACHE-1: a game built without labels has the default ones, equal to explicit ones."""
     plain = NormalFormGame.from_bimatrix([[1, 2]], [[3, 4]])

@@ -37,6 +37,8 @@ __all__ = [
     "DUPLICATE",
     "KEPT",
     "REJECTED",
+    "candidate_gap",
+    "normalise",
     "payoff_unit",
     "verify_bimatrix",
     "verify_bimatrix_numpy",
@@ -48,7 +50,7 @@ Verified = tuple[FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.int8
 
 
 @njit
-def _normalise(source: Any, target: Any, tol: float) -> bool:
+def normalise(source: Any, target: Any, tol: float) -> bool:
     """Clip ``source`` at 0 into ``target`` and divide by the total; whether it is a strategy.
 
     ``nan`` survives the clipping (``nan < 0`` is false) and makes the total fail the test, so
@@ -80,6 +82,46 @@ def payoff_unit(a: Any, b: Any) -> float:
     delta = max(a_high - a_low, b_high - b_low)
     largest = max(max(a_high, b_high), -min(a_low, b_low))
     return max(delta, PAYOFF_RESOLUTION * largest)
+
+
+@njit
+def candidate_gap(a: Any, b: Any, x: Any, y: Any, row: Any, column: Any) -> tuple[
+    float, float, float
+]:
+    """Both players' payoffs and the Nash gap of the normalised profile ``(x, y)`` in
+    ``(a, b)``; ``row`` (``m``) and ``column`` (``n``) are scratch for ``A y`` and ``B^T x``.
+    The one computation of the gate, shared by :func:`verify_bimatrix` and the zero-sum
+    kernel (:func:`gametheory.solvers._minimax_kernel.zero_sum_solve`)."""
+    m, n = a.shape
+    best_row = -np.inf
+    for i in range(m):
+        total = 0.0
+        for j in range(n):
+            total += a[i, j] * y[j]
+        row[i] = total
+        if total > best_row:
+            best_row = total
+    for j in range(n):
+        column[j] = 0.0
+    for i in range(m):
+        weight = x[i]
+        for j in range(n):
+            column[j] += weight * b[i, j]
+    best_column = -np.inf
+    for j in range(n):
+        if column[j] > best_column:
+            best_column = column[j]
+    row_payoff = 0.0
+    row_regret = 0.0
+    for i in range(m):
+        row_payoff += row[i] * x[i]
+        row_regret += (best_row - row[i]) * x[i]
+    column_payoff = 0.0
+    column_regret = 0.0
+    for j in range(n):
+        column_payoff += column[j] * y[j]
+        column_regret += (best_column - column[j]) * y[j]
+    return row_payoff, column_payoff, max(0.0, max(row_regret, column_regret))
 
 
 @njit
@@ -115,40 +157,12 @@ def verify_bimatrix(
         x = out_x[k]
         y = out_y[k]
         if not (
-            _normalise(xs[k], x, PROBABILITY_TOL) and _normalise(ys[k], y, PROBABILITY_TOL)
+            normalise(xs[k], x, PROBABILITY_TOL) and normalise(ys[k], y, PROBABILITY_TOL)
         ):
             x[:] = 0.0
             y[:] = 0.0
             continue
-        best_row = -np.inf
-        for i in range(m):
-            total = 0.0
-            for j in range(n):
-                total += a[i, j] * y[j]
-            row[i] = total
-            if total > best_row:
-                best_row = total
-        for j in range(n):
-            column[j] = 0.0
-        for i in range(m):
-            weight = x[i]
-            for j in range(n):
-                column[j] += weight * b[i, j]
-        best_column = -np.inf
-        for j in range(n):
-            if column[j] > best_column:
-                best_column = column[j]
-        row_payoff = 0.0
-        row_regret = 0.0
-        for i in range(m):
-            row_payoff += row[i] * x[i]
-            row_regret += (best_row - row[i]) * x[i]
-        column_payoff = 0.0
-        column_regret = 0.0
-        for j in range(n):
-            column_payoff += column[j] * y[j]
-            column_regret += (best_column - column[j]) * y[j]
-        gap = max(0.0, max(row_regret, column_regret))
+        row_payoff, column_payoff, gap = candidate_gap(a, b, x, y, row, column)
         values[k, 0] = row_payoff
         values[k, 1] = column_payoff
         gaps[k] = gap

@@ -25,11 +25,12 @@ from typing import Any
 
 import numpy as np
 
-from gametheory._bimatrix_gap import KEPT, verify_bimatrix
+from gametheory._bimatrix_gap import candidate_gap, normalise, payoff_unit
 from gametheory._jit import njit
 from gametheory.solvers._dense_simplex import OPTIMAL, minimax_setup, simplex_max
+from gametheory.tolerances import PROBABILITY_TOL
 
-__all__ = ["BAD_SOLUTION", "NOT_CONSTANT_SUM", "minimax_solve", "zero_sum_solve"]
+__all__ = ["BAD_SOLUTION", "NOT_CONSTANT_SUM", "minimax_into", "minimax_solve", "zero_sum_solve"]
 
 #: Status when the simplex reached an optimal basis whose primal or dual sum is not positive.
 BAD_SOLUTION = -1
@@ -46,15 +47,23 @@ def minimax_solve(a: Any) -> tuple[int, Any, Any, float, float]:
     game ``A'`` from the primal and from the dual.
     """
     m, n = a.shape
+    x = np.zeros(m)
+    y = np.zeros(n)
+    status, primal_value, dual_value = minimax_into(a, x, y)
+    return status, x, y, primal_value, dual_value
+
+
+@njit
+def minimax_into(a: Any, x: Any, y: Any) -> tuple[int, float, float]:
+    """:func:`minimax_solve` writing the strategies into ``x`` and ``y`` (zeros on entry)."""
+    m, n = a.shape
     flat = np.ascontiguousarray(a).ravel()
     tableau = np.zeros((m + 1, n + m + 1))
     basis = np.zeros(m, dtype=np.int64)
     minimax_setup(flat, m, n, tableau, basis)
-    x = np.zeros(m)
-    y = np.zeros(n)
     status = simplex_max(tableau, basis, m, n + m, 50 * (m + n) + 50, False)
     if status != OPTIMAL:
-        return status, x, y, np.nan, np.nan
+        return status, np.nan, np.nan
     primal = 0.0
     for i in range(m):
         if basis[i] < n:
@@ -66,12 +75,12 @@ def minimax_solve(a: Any) -> tuple[int, Any, Any, float, float]:
         x[i] = max(tableau[m, n + i], 0.0)
         dual += x[i]
     if not (primal > 0.0 and dual > 0.0):
-        return BAD_SOLUTION, x, y, np.nan, np.nan
+        return BAD_SOLUTION, np.nan, np.nan
     for i in range(m):
         x[i] /= dual
     for j in range(n):
         y[j] = max(y[j], 0.0) / primal
-    return status, x, y, 1.0 / primal, 1.0 / dual
+    return status, 1.0 / primal, 1.0 / dual
 
 
 @njit
@@ -83,11 +92,12 @@ def zero_sum_solve(
     1. ``A + B`` must be constant to ``rounding_tol`` times the largest absolute payoff, else
        the status is :data:`NOT_CONSTANT_SUM` (and ``low`` and ``high`` are the range of
        ``A + B``, for the message);
-    2. :func:`minimax_solve` on ``A``;
+    2. :func:`minimax_into` on ``A``;
     3. the values mapped back to ``A``'s scale, ``(v' - 1) * span + min A``;
-    4. the answer verified by the two-player gate
-       (:func:`gametheory._bimatrix_gap.verify_bimatrix`, bound ``relative * unit``; a negative
-       ``unit`` is computed there), which normalises the strategies it checks.
+    4. the answer verified by the two-player gate of
+       :func:`gametheory._bimatrix_gap.verify_bimatrix` (bound ``relative * unit``; a negative
+       ``unit`` is computed here), its normalisation and its gap computation called on this
+       one candidate in place.
 
     The checked strategies ``x`` and ``y`` are written into ``out[:m]`` and ``out[m:m + n]``
     (``out`` has at least ``m + n`` entries; zeros unless the status is ``OPTIMAL``): a caller
@@ -113,24 +123,26 @@ def zero_sum_solve(
     out[: m + n] = 0.0
     if high - low > rounding_tol * scale:
         return NOT_CONSTANT_SUM, np.nan, np.nan, np.inf, False, np.nan, unit, low, high
-    status, x, y, primal_value, dual_value = minimax_solve(a)
+    x = out[:m]
+    y = out[m : m + n]
+    status, primal_value, dual_value = minimax_into(a, x, y)
     if status != OPTIMAL:
+        x[:] = 0.0
+        y[:] = 0.0
         return status, np.nan, np.nan, np.inf, False, np.nan, unit, low, high
     span = a_high - a_low
     span = span if span > 0.0 else 1.0
-    out_x, out_y, _, gaps, verdict, bound, unit = verify_bimatrix(
-        payoffs, x.reshape(1, m), y.reshape(1, n), relative, unit, False, 1e-9
-    )
-    out[:m] = out_x[0]
-    out[m : m + n] = out_y[0]
-    return (
-        status,
-        (primal_value - 1.0) * span + a_low,
-        (dual_value - 1.0) * span + a_low,
-        gaps[0],
-        verdict[0] == KEPT,
-        bound,
-        unit,
-        low,
-        high,
-    )
+    # The two-player gate (verify_bimatrix) on this one candidate, in place: the same
+    # normalisation and the same gap computation, without its per-call arrays.
+    if unit < 0.0:
+        unit = payoff_unit(a, b)
+    bound = relative * unit
+    value = (primal_value - 1.0) * span + a_low
+    dual = (dual_value - 1.0) * span + a_low
+    if not (normalise(x, x, PROBABILITY_TOL) and normalise(y, y, PROBABILITY_TOL)):
+        x[:] = 0.0
+        y[:] = 0.0
+        return status, value, dual, np.inf, False, bound, unit, low, high
+    scratch = np.empty(m + n)
+    _, _, gap = candidate_gap(a, b, x, y, scratch[:m], scratch[m:])
+    return status, value, dual, gap, gap <= bound, bound, unit, low, high

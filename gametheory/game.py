@@ -138,16 +138,18 @@ class NormalFormGame:
     ) -> None:
         """Store a payoff tensor already checked (shape, finite, bounded), its labels and, if
         known, its :func:`~gametheory.tolerances.payoff_unit`."""
-        object.__setattr__(self, "_payoffs", readonly(array))
-        object.__setattr__(self, "_scale", largest)
-        object.__setattr__(self, "_unit", unit)
+        # The slots' own setters (the class's __setattr__ refuses every write): cheaper than
+        # five object.__setattr__ calls, on games built once per solve in learning loops.
+        _SET_PAYOFFS(self, readonly(array))
+        _SET_SCALE(self, largest)
+        _SET_UNIT(self, unit)
         # Default labels (None) are spelled out on access: most games never need them.
         if player_labels is not None:
             player_labels = check_player_labels(player_labels, array.shape[0])
         if action_labels is not None:
             action_labels = check_action_labels(action_labels, array.shape[1:])
-        object.__setattr__(self, "_player_labels", player_labels)
-        object.__setattr__(self, "_action_labels", action_labels)
+        _SET_PLAYER_LABELS(self, player_labels)
+        _SET_ACTION_LABELS(self, action_labels)
 
     # -- constructors -------------------------------------------------------------------------
 
@@ -459,6 +461,15 @@ class NormalFormGame:
     @staticmethod
     def _check_distribution(values: ArrayLike, shape: tuple[int, ...], name: str) -> FloatArray:
         return check_distribution(values, shape, name)
+
+
+# The setters of the slots, bound once (looking them up on every call would cost more than
+# object.__setattr__ saves).
+_SET_PAYOFFS = NormalFormGame.__dict__["_payoffs"].__set__
+_SET_SCALE = NormalFormGame.__dict__["_scale"].__set__
+_SET_UNIT = NormalFormGame.__dict__["_unit"].__set__
+_SET_PLAYER_LABELS = NormalFormGame.__dict__["_player_labels"].__set__
+_SET_ACTION_LABELS = NormalFormGame.__dict__["_action_labels"].__set__
 
 
 def _rebuild(

@@ -49,6 +49,10 @@ __all__ = [
 
 Profile = tuple[FloatArray, ...]
 
+_FLOAT = np.dtype(np.float64)
+#: :func:`gametheory._game_kernels.zero_sum_tensor`, once the first zero-sum game loads it.
+_zero_sum_tensor: Any = None
+
 
 class NormalFormGame:
     """A finite game in normal form with payoffs ``payoffs[i, a_1, ..., a_n]``.
@@ -130,18 +134,22 @@ class NormalFormGame:
         largest: float,
         player_labels: Sequence[str] | None,
         action_labels: Sequence[Sequence[str]] | None,
+        unit: float | None = None,
     ) -> None:
-        """Store a payoff tensor already checked (shape, finite, bounded) and its labels."""
-        object.__setattr__(self, "_payoffs", readonly(array))
-        object.__setattr__(self, "_scale", largest)
-        object.__setattr__(self, "_unit", None)
+        """Store a payoff tensor already checked (shape, finite, bounded), its labels and, if
+        known, its :func:`~gametheory.tolerances.payoff_unit`."""
+        # The slots' own setters (the class's __setattr__ refuses every write): cheaper than
+        # five object.__setattr__ calls, on games built once per solve in learning loops.
+        _SET_PAYOFFS(self, readonly(array))
+        _SET_SCALE(self, largest)
+        _SET_UNIT(self, unit)
         # Default labels (None) are spelled out on access: most games never need them.
         if player_labels is not None:
             player_labels = check_player_labels(player_labels, array.shape[0])
         if action_labels is not None:
             action_labels = check_action_labels(action_labels, array.shape[1:])
-        object.__setattr__(self, "_player_labels", player_labels)
-        object.__setattr__(self, "_action_labels", action_labels)
+        _SET_PLAYER_LABELS(self, player_labels)
+        _SET_ACTION_LABELS(self, action_labels)
 
     # -- constructors -------------------------------------------------------------------------
 
@@ -210,6 +218,18 @@ class NormalFormGame:
         >>> NormalFormGame.zero_sum([[0, 1]]).payoffs[1].tolist()
         [[-0.0, -1.0]]
         """
+        a = row_payoffs
+        if type(a) is np.ndarray and a.dtype is _FLOAT and a.ndim == 2 and a.size > 0:
+            global _zero_sum_tensor
+            if _zero_sum_tensor is None:  # compiled code is loaded on first use only
+                from gametheory._game_kernels import zero_sum_tensor as _zero_sum_tensor
+            payoffs = np.empty((2, *a.shape))
+            # One compiled pass writes (A, -A), checks it and gives M and the payoff unit.
+            largest, unit = _zero_sum_tensor(np.ascontiguousarray(a), payoffs)
+            if largest >= 0.0:  # else the general path names the offending entry
+                game = cls.__new__(cls)
+                game._set(payoffs, largest, player_labels, action_labels, unit)
+                return game
         a = real_array(row_payoffs, "row_payoffs", InvalidGameError)
         return cls.from_bimatrix(a, -a, player_labels=player_labels, action_labels=action_labels)
 
@@ -443,6 +463,15 @@ class NormalFormGame:
         return check_distribution(values, shape, name)
 
 
+# The setters of the slots, bound once (looking them up on every call would cost more than
+# object.__setattr__ saves).
+_SET_PAYOFFS = NormalFormGame.__dict__["_payoffs"].__set__
+_SET_SCALE = NormalFormGame.__dict__["_scale"].__set__
+_SET_UNIT = NormalFormGame.__dict__["_unit"].__set__
+_SET_PLAYER_LABELS = NormalFormGame.__dict__["_player_labels"].__set__
+_SET_ACTION_LABELS = NormalFormGame.__dict__["_action_labels"].__set__
+
+
 def _rebuild(
     payoffs: FloatArray,
     player_labels: tuple[str, ...],
@@ -451,70 +480,10 @@ def _rebuild(
     return NormalFormGame(payoffs, player_labels=player_labels, action_labels=action_labels)
 
 
-def permute_actions(
-    game: NormalFormGame, player: int, permutation: Sequence[int]
-) -> NormalFormGame:
-    """Relabel ``player``'s actions: new action ``k`` is old action ``permutation[k]``.
-
-    Examples
-    --------
-    >>> g = NormalFormGame.zero_sum([[1, 2], [3, 4]])
-    >>> permute_actions(g, 0, [1, 0]).payoffs[0].tolist()
-    [[3.0, 4.0], [1.0, 2.0]]
-    """
-    p = game._check_player(player)
-    perm = np.asarray(permutation)
-    if sorted(perm.tolist()) != list(range(game.shape[p])):
-        raise InvalidGameError(
-            f"`permutation` must be a permutation of 0..{game.shape[p] - 1}; got {list(perm)}"
-        )
-    payoffs = np.take(game.payoffs, perm, axis=p + 1)
-    labels = list(game.action_labels)
-    labels[p] = tuple(labels[p][k] for k in perm)
-    return NormalFormGame(payoffs, player_labels=game.player_labels, action_labels=labels)
-
-
-def permute_players(game: NormalFormGame, permutation: Sequence[int]) -> NormalFormGame:
-    """Relabel players: new player ``k`` is old player ``permutation[k]``.
-
-    Examples
-    --------
-    >>> g = NormalFormGame.from_bimatrix([[1, 2]], [[3, 4]])
-    >>> h = permute_players(g, [1, 0])
-    >>> h.shape, h.payoffs[0].tolist()
-    ((2, 1), [[3.0], [4.0]])
-    """
-    perm = [int(k) for k in permutation]
-    if sorted(perm) != list(range(game.n_players)):
-        raise InvalidGameError(
-            f"`permutation` must be a permutation of 0..{game.n_players - 1}; got {perm}"
-        )
-    payoffs = game.payoffs[perm].transpose([0, *(k + 1 for k in perm)])
-    return NormalFormGame(
-        payoffs,
-        player_labels=[game.player_labels[k] for k in perm],
-        action_labels=[game.action_labels[k] for k in perm],
-    )
-
-
-def affine_transform(
-    game: NormalFormGame, player: int, *, scale: float, shift: float = 0.0
-) -> NormalFormGame:
-    """Replace ``player``'s payoffs ``u`` by ``scale * u + shift`` (``scale > 0``).
-
-    Nash, correlated and coarse correlated equilibria are unchanged by such a change.
-
-    Examples
-    --------
-    >>> g = NormalFormGame.zero_sum([[1, -1]])
-    >>> affine_transform(g, 0, scale=2, shift=1).payoffs[0].tolist()
-    [[3.0, -1.0]]
-    """
-    p = game._check_player(player)
-    if not (np.isfinite(scale) and scale > 0):
-        raise InvalidGameError(f"`scale` must be a positive finite number; got {scale!r}")
-    payoffs = np.array(game.payoffs)
-    payoffs[p] = scale * payoffs[p] + shift
-    return NormalFormGame(
-        payoffs, player_labels=game.player_labels, action_labels=game.action_labels
-    )
+# The relabelling and rescaling of games live in their own module, which keeps this one small;
+# they are part of this module's interface (imported last: they build games of this class).
+from gametheory._game_transforms import (  # noqa: E402
+    affine_transform,
+    permute_actions,
+    permute_players,
+)

@@ -15,5 +15,6 @@ Modules of the world (no module imports another's heavy dependencies at package 
 
 The match protocol is :mod:`soccer.match`; the study, :mod:`soccer.study`, is a job of the
 experiment engine :mod:`marl.experiment` (settings, running and reporting in
-:mod:`soccer.study.config`, :mod:`soccer.study.run` and :mod:`soccer.study.report`).
+:mod:`soccer.study.config`, :mod:`soccer.study.run`, :mod:`soccer.study.evaluation` and
+:mod:`soccer.study.report`).
 """

@@ -13,8 +13,9 @@ learned greedy policies are evaluated against each other and against the hand-co
 :mod:`soccer.teams`.
 
 The study is a job of the experiment engine (:mod:`marl.experiment`), one task per seed, in
-three modules: :mod:`~soccer.study.config` (the settings and the components),
-:mod:`~soccer.study.run` (the seeds' matches, checkpoints and resume) and
+four modules: :mod:`~soccer.study.config` (the settings and the components),
+:mod:`~soccer.study.run` (the seeds' matches, checkpoints and resume),
+:mod:`~soccer.study.evaluation` (the learning-curve points and the final evaluation) and
 :mod:`~soccer.study.report` (the tables, the summary and the figures).
 
 The run folder of :func:`run_study`:

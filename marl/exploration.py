@@ -41,13 +41,13 @@ Policies
 
 Examples
 --------
->>> import numpy as np
->>> rm = RegretMatchingSelection()
->>> rm.bind(1, (2, 2))
->>> rm.cumulative[0, 0] = [1.0, -2.0]
->>> rm.cumulative[1, 0] = [-1.0, 0.0]
->>> [p.tolist() for p in rm.probabilities(None, 0)]
-[[1.0, 0.0], [0.5, 0.5]]
+Rules are built from their registry names (regret matching itself is shown in
+:mod:`marl.regret_selection`):
+
+>>> make_exploration("epsilon-greedy:0.2").epsilon
+0.2
+>>> type(make_exploration("regret-matching")).__name__
+'RegretMatchingSelection'
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ every rational written as a string (``"2/3"``).
 
 Exit status: 0 when the solve succeeded, 1 when it ran but found nothing verified (the status
 says why), 2 for bad input (missing or malformed file, unknown game, method or objective, a
-method that does not apply to the game). Errors are one line on stderr, ``error: ...``; the
+method that does not apply to the game), 141 when the reader of standard output went away
+(``| head``, silently). Errors are one line on stderr, ``error: ...``; the
 command never prints a traceback. The methods, their checks and the demonstration's solvers come
 from the solver registry (:mod:`gametheory.solvers.registry`); solver modules are imported only
 when their method is asked for, so a missing optional module is reported by name.
@@ -40,6 +41,7 @@ from typing import NoReturn
 from gametheory import __version__
 from gametheory._cli_commands import METHODS, OBJECTIVES, CliError, _correlated, _demo, _nash
 from gametheory._cli_format import _catalog_text, _correlated_text, _nash_text
+from gametheory._streams import closed_output
 from gametheory.errors import GameTheoryError
 
 __all__ = ["CliError", "main"]
@@ -153,6 +155,8 @@ def _main(argv: Sequence[str] | None) -> int:
         return 0 if ok else 1
     except CliError as exc:
         return _fail(str(exc), 2)
+    except BrokenPipeError:
+        return closed_output()
     except (GameTheoryError, ValueError, OSError) as exc:
         return _fail(str(exc) or type(exc).__name__, 2)
     except KeyboardInterrupt:

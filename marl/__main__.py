@@ -8,7 +8,8 @@ before anything is created.
 
 Bad arguments print one line ``error: ...`` on standard error and exit with status 2. SIGINT
 and SIGTERM stop a run within a step, workers included, and print one line saying where the
-finished work is and how to resume it (exit status 130 and 143).
+finished work is and how to resume it (exit status 130 and 143). When the reader of standard
+output goes away (``| head``) the command ends silently with 141 (:mod:`gametheory._streams`).
 """
 
 from __future__ import annotations
@@ -228,6 +229,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # command with one line too.
     previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
+        from gametheory._streams import closed_output
         from gametheory.errors import GameTheoryError
         from marl.experiment.options import fail
 
@@ -237,6 +239,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             fail(f"a command is required: {', '.join(COMMANDS)} (see python -m marl --help)")
         try:
             return COMMANDS[args.command].run(args)
+        except BrokenPipeError:
+            return closed_output()
         except (GameTheoryError, ValueError, OSError) as exc:
             fail(str(exc))
     except (_Stopped, KeyboardInterrupt) as exc:

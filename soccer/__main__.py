@@ -6,6 +6,8 @@ run with the settings recorded in ``DIR/run.json``, and refuses options that wou
 Every option is checked before anything is created; an error is one line of standard error
 with exit status 2. SIGINT or SIGTERM stops the run (its workers too) within a decision, with
 exit status 130 or 143 and one line saying where the finished matches are and how to resume.
+When the reader of standard output goes away (``| head``) the command ends silently with 141
+(:mod:`gametheory._streams`).
 
 Examples
 --------
@@ -22,6 +24,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from gametheory._streams import closed_output
 from gametheory.errors import GameTheoryError
 
 __all__ = ["main"]
@@ -271,6 +274,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _UsageError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        return closed_output()
     except (GameTheoryError, OSError) as exc:
         print(f"{PROG}: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2

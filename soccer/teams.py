@@ -225,6 +225,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the sanity table, one row as each game ends; return the exit status."""
+    from gametheory._streams import closed_output
     from marl.experiment import interrupts
 
     args = _parser().parse_args(argv)
@@ -237,8 +238,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         done += 1
         print(format_game(a, b, outcome), flush=True)
 
-    print(_HEADER, flush=True)
     try:
+        print(_HEADER, flush=True)
         with interrupts.handling():
             sanity_table(config=cfg, rng=np.random.default_rng(args.seed),
                          max_time=args.max_time, on_game=show)
@@ -247,6 +248,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"interrupted by {name}: {done} of {games} games finished, their rows are above",
               file=sys.stderr)
         return interrupts.exit_code(stop.signum)
+    except BrokenPipeError:
+        return closed_output()
     return 0
 
 

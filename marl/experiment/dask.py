@@ -53,6 +53,7 @@ import uuid
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import IO, Any
 
+from marl.experiment import interrupts
 from marl.experiment.executors import Call, EventSink, Outcome, execute
 from marl.experiment.options import JobError
 
@@ -372,6 +373,7 @@ class DaskExecutor:
                                 raise_errors=False)
         while not finished.is_empty():
             batch = finished.next_batch(block=False)
+            interrupts.check()  # a signal dropped where Python ignores exceptions
             drain()
             if not batch:
                 time.sleep(_POLL)

@@ -9,7 +9,9 @@ task carries its seed, and nothing is shared between calls.
 * :class:`LocalProcesses` runs them on worker processes of this machine. Workers ignore SIGINT;
   when the run is interrupted the engine closes the executor, which kills its workers at once
   (a task's own checkpoints are written atomically, so killing loses at most the work since the
-  task's last checkpoint).
+  task's last checkpoint). The workers start inside :func:`~marl.experiment.interrupts.
+  deferred`, so a signal cannot fall between the fork of a worker and the pool's record of it,
+  and on Linux each worker asks the kernel to end it when the parent dies, even by SIGKILL.
 
 Progress inside a call (``report(units, note)``) reaches the engine through ``on_event``: a
 queue from worker processes, a direct call in process.
@@ -24,8 +26,11 @@ Examples
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
+import os
 import queue as queue_module
+import signal
 import sys
 import traceback
 from collections.abc import Callable, Iterator, Sequence
@@ -129,10 +134,28 @@ class InProcess:
 _events: Any = None
 
 
-def _init_worker(events: Any) -> None:
+def _init_worker(events: Any, parent: int) -> None:
     global _events
     interrupts.ignore_in_worker()
+    _end_with_parent(parent)
     _events = events
+
+
+#: ``prctl`` option: the signal the kernel sends this process when its parent dies.
+_PR_SET_PDEATHSIG = 1
+
+
+def _end_with_parent(parent: int) -> None:
+    """On Linux, have the kernel send this worker SIGKILL when ``parent`` dies, so a parent
+    killed without a chance to end its workers (SIGKILL, the OOM killer) leaves none behind."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the request
+        os._exit(1)
 
 
 def _execute_in_worker(call: Call) -> Outcome:
@@ -162,7 +185,7 @@ class LocalProcesses:
         self._events = self._context.Queue()
         self._pool = ProcessPoolExecutor(
             max_workers=self.workers, mp_context=self._context,
-            initializer=_init_worker, initargs=(self._events,),
+            initializer=_init_worker, initargs=(self._events, os.getpid()),
         )
         return self
 
@@ -170,6 +193,10 @@ class LocalProcesses:
         self.close(kill=exc[0] is not None)
 
     def close(self, *, kill: bool) -> None:
+        with interrupts.deferred():  # a second signal does not cut the ending of the workers
+            self._close(kill=kill)
+
+    def _close(self, *, kill: bool) -> None:
         pool, self._pool = self._pool, None
         if pool is None:
             return
@@ -200,12 +227,14 @@ class LocalProcesses:
     def run(self, calls: Sequence[Call], on_event: EventSink) -> Iterator[tuple[str, Outcome]]:
         if self._pool is None:
             raise RuntimeError("LocalProcesses must be entered (`with`) before run()")
-        futures: dict[Future[Outcome], str] = {
-            self._pool.submit(_execute_in_worker, call): call.key for call in calls
-        }
+        with interrupts.deferred():  # the first submit forks the workers
+            futures: dict[Future[Outcome], str] = {
+                self._pool.submit(_execute_in_worker, call): call.key for call in calls
+            }
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            interrupts.check()  # a signal dropped where Python ignores exceptions
             self._drain(on_event)
             for future in done:
                 try:

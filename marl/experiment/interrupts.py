@@ -8,6 +8,12 @@ long loops call :func:`check` at safe points (once per control step): a swallowe
 raised again there, so a run stops within one step of the signal whatever it was doing
 (RUN-STOP-1 in ``proofs_notes/experiments.md``).
 
+Python also drops an exception raised inside code the interpreter calls on its own: the hooks
+that run around ``os.fork`` (logging registers one), ``__del__`` methods, weakref callbacks. Two
+guards keep such a signal from being lost. Code that forks runs inside :func:`deferred`, where a
+signal is only recorded and is raised when the block ends; and the end of :func:`handling`
+raises a signal still pending, so a run never finishes as if no signal had come.
+
 A command line ends an interrupted run with :func:`exit_process`, which skips the interpreter's
 teardown, so the process is gone a fraction of a second after the signal.
 
@@ -17,6 +23,15 @@ Examples
 >>> with handling():
 ...     pending()
 0
+>>> import os, signal
+>>> with handling():
+...     with deferred():
+...         os.kill(os.getpid(), signal.SIGINT)
+...         pending()
+...     print("not reached")
+Traceback (most recent call last):
+    ...
+marl.experiment.interrupts.Interrupted: interrupted by SIGINT
 """
 
 from __future__ import annotations
@@ -31,11 +46,16 @@ from types import CodeType, FrameType, ModuleType
 from typing import NoReturn
 
 __all__ = [
-    "Interrupted", "check", "defer_inside", "exit_code", "exit_process", "handling", "pending",
+    "Interrupted", "check", "defer_inside", "deferred", "exit_code", "exit_process", "handling",
+    "pending",
 ]
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _pending = 0
+#: How many :func:`handling` blocks are open (only the outermost installs the handlers).
+_depth = 0
+#: How many :func:`deferred` blocks are open.
+_deferring = 0
 
 
 class Interrupted(BaseException):
@@ -100,29 +120,58 @@ def _inside_callback(frame: FrameType | None) -> bool:
 def _handler(signum: int, frame: FrameType | None) -> None:
     global _pending
     _pending = signum
-    if _inside_callback(frame):
+    if _deferring or _inside_callback(frame):
         return  # raised by the next check(), outside the callback
     raise Interrupted(signum)
+
+
+@contextmanager
+def deferred() -> Iterator[None]:
+    """Only record a signal that arrives inside the block, and raise it when the block ends.
+
+    For code during which an exception would be dropped or would leave things half done:
+    starting worker processes, where the signal would land in a fork hook and be lost, or a
+    worker be forked that the pool does not know yet and so cannot end.
+    """
+    global _deferring
+    _deferring += 1
+    try:
+        yield
+    finally:
+        _deferring -= 1
+    check()
 
 
 @contextmanager
 def handling() -> Iterator[None]:
     """Turn SIGINT and SIGTERM into :class:`Interrupted` for the duration of the block.
 
-    Outside the main thread (where Python cannot set handlers) it does nothing. The previous
-    handlers are restored on exit, and a signal still pending then is dropped.
+    Outside the main thread (where Python cannot set handlers) it does nothing, and so does a
+    block nested in another (the outer one's handlers stay, and so does a pending signal). When
+    the outermost block ends normally, a signal received and not yet raised (it was swallowed)
+    is raised then; the previous handlers are restored in any case.
     """
-    global _pending
+    global _pending, _depth
     if threading.current_thread() is not threading.main_thread():
         yield
+        return
+    if _depth:
+        _depth += 1
+        try:
+            yield
+        finally:
+            _depth -= 1
         return
     previous = {s: signal.getsignal(s) for s in _SIGNALS}
     _pending = 0
     for s in _SIGNALS:
         signal.signal(s, _handler)
+    _depth = 1
     try:
         yield
+        check()
     finally:
+        _depth = 0
         for s, h in previous.items():
             signal.signal(s, h)
         _pending = 0
@@ -130,9 +179,12 @@ def handling() -> Iterator[None]:
 
 def ignore_in_worker() -> None:
     """For worker processes: ignore SIGINT (the parent decides when workers stop and ends them
-    itself) and take SIGTERM's default action."""
+    itself), take SIGTERM's default action, and forget the state a fork copied from the
+    parent (its open blocks, a signal it had not raised yet)."""
+    global _pending, _depth, _deferring
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _pending = _depth = _deferring = 0
 
 
 def exit_process(code: int) -> NoReturn:

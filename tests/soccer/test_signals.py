@@ -140,17 +140,21 @@ def test_a_signal_stops_the_sanity_table_within_two_seconds() -> None:
 
     Property note: proofs_notes/case_study.md.
     """
-    process = _start("-m", "soccer.teams", "--max-time", "300")
+    # Games of 3000 simulated seconds, about a second of CPU each: the table (16 games) is
+    # still running long after its first row, on a fast machine too.
+    process = _start("-m", "soccer.teams", "--max-time", "3000")
     assert process.stdout is not None
     header = process.stdout.readline()
     assert header.startswith("team A")
-    time.sleep(1.0)
+    first = process.stdout.readline()
+    assert first.startswith("all-shoot"), first
+    time.sleep(0.2)
     sent = time.monotonic()
     os.kill(process.pid, signal.SIGINT)
     stdout, stderr = process.communicate(timeout=60)
     assert time.monotonic() - sent < DEADLINE
     assert process.returncode == 130, stderr
     [line] = stderr.strip().splitlines()
-    finished = len(stdout.strip().splitlines()) if stdout.strip() else 0
+    finished = 1 + len(stdout.strip().splitlines())
     assert line.endswith(f"{finished} of 16 games finished, their rows are above")
     assert finished < 16

@@ -147,7 +147,11 @@ _PR_SET_PDEATHSIG = 1
 
 def _end_with_parent(parent: int) -> None:
     """On Linux, have the kernel send this worker SIGKILL when ``parent`` dies, so a parent
-    killed without a chance to end its workers (SIGKILL, the OOM killer) leaves none behind."""
+    killed without a chance to end its workers (SIGKILL, the OOM killer) leaves none behind.
+
+    The kernel's parent is the thread that forked the worker: the pool forks in the thread
+    that first calls :meth:`LocalProcesses.run`, which must outlive the run (the command lines
+    run it in the main thread)."""
     if not sys.platform.startswith("linux"):
         return
     try:

@@ -50,8 +50,10 @@ __all__ = [
 Profile = tuple[FloatArray, ...]
 
 _FLOAT = np.dtype(np.float64)
-#: :func:`gametheory._game_kernels.zero_sum_tensor`, once the first zero-sum game loads it.
+#: :func:`gametheory._game_kernels.zero_sum_tensor` and ``bimatrix_tensor``, once the first
+#: two-player game built from float64 arrays loads them.
 _zero_sum_tensor: Any = None
+_bimatrix_tensor: Any = None
 
 
 class NormalFormGame:
@@ -170,6 +172,28 @@ class NormalFormGame:
         >>> g.payoffs[1].tolist()
         [[1.0, 0.0], [0.0, 2.0]]
         """
+        a, b = row_payoffs, column_payoffs
+        if (
+            type(a) is np.ndarray
+            and type(b) is np.ndarray
+            and a.dtype is _FLOAT
+            and b.dtype is _FLOAT
+            and a.ndim == 2
+            and a.shape == b.shape
+            and a.size > 0
+        ):
+            global _bimatrix_tensor
+            if _bimatrix_tensor is None:  # compiled code is loaded on first use only
+                from gametheory._game_kernels import bimatrix_tensor as _bimatrix_tensor
+            payoffs = np.empty((2, *a.shape))
+            # One compiled pass writes (A, B), checks it and gives M and the payoff unit.
+            largest, unit = _bimatrix_tensor(
+                np.ascontiguousarray(a), np.ascontiguousarray(b), payoffs
+            )
+            if largest >= 0.0:  # else the general path names the offending entry
+                game = cls.__new__(cls)
+                game._set(payoffs, largest, player_labels, action_labels, unit)
+                return game
         if (
             isinstance(row_payoffs, np.ndarray)
             and isinstance(column_payoffs, np.ndarray)

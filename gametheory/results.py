@@ -24,6 +24,7 @@ from __future__ import annotations
 import enum
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -43,6 +44,9 @@ __all__ = [
     "verify_bimatrix",
     "zero_sum_result",
 ]
+
+
+_Frozen = TypeVar("_Frozen")
 
 
 class Status(enum.StrEnum):
@@ -147,8 +151,7 @@ def zero_sum_result(
     >>> r == ZeroSumResult(Status.SUCCESS, "m", "s", 0.5, (), 0.0, 0.5, "")
     True
     """
-    result = object.__new__(ZeroSumResult)
-    object.__setattr__(result, "__dict__", {
+    return _instance(ZeroSumResult, {
         "status": status,
         "method": method,
         "solver": solver,
@@ -158,6 +161,14 @@ def zero_sum_result(
         "dual_value": dual_value,
         "message": message,
     })
+
+
+def _instance(cls: type[_Frozen], fields: dict[str, object]) -> _Frozen:
+    """The frozen dataclass ``cls`` with every one of its ``fields`` (a new dict, in field
+    order) stored in its ``__dict__`` at once: the object its constructor would give, without
+    an ``object.__setattr__`` per field (see :func:`zero_sum_result`)."""
+    result = object.__new__(cls)
+    object.__setattr__(result, "__dict__", fields)
     return result
 
 
@@ -246,7 +257,9 @@ def bimatrix_result(
     codes = verdict.tolist()
     gap_list = gaps.tolist()
     equilibria = tuple(
-        Equilibrium((out_x[k], out_y[k]), payoffs[k], gap_list[k])
+        _instance(Equilibrium, {
+            "strategies": (out_x[k], out_y[k]), "payoffs": payoffs[k], "gap": gap_list[k],
+        })
         for k, code in enumerate(codes)
         if code == 0
     )
@@ -266,8 +279,14 @@ def _result(
     notes = [message] if message else []
     if rejected:
         notes.append(f"{rejected} candidate(s) failed verification (gap above {bound:.3g})")
-    status = Status.SUCCESS if equilibria else status_if_empty
-    return NashResult(status, method, solver, equilibria, "; ".join(notes), rejected)
+    return _instance(NashResult, {
+        "status": Status.SUCCESS if equilibria else status_if_empty,
+        "method": method,
+        "solver": solver,
+        "equilibria": equilibria,
+        "message": "; ".join(notes),
+        "rejected": rejected,
+    })
 
 
 def verified_nash_result(

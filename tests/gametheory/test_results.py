@@ -54,3 +54,27 @@ def test_result_arrays_are_read_only_copies():
     for array in (*eq.strategies, eq.payoffs):
         with pytest.raises(ValueError, match="read-only"):
             array[0] = 2.0
+
+
+def test_results_built_from_their_fields_equal_those_of_their_constructors():
+    """VERIFY-1: the two-player solvers build their results from a dict of every field at once
+    (``results._instance``); the objects are those the dataclass constructors give: the same
+    fields in the same order, equal, with the same repr, frozen, and pickled alike."""
+    import dataclasses
+    import pickle
+
+    from gametheory.results import Equilibrium, NashResult, ZeroSumResult
+    from gametheory.solvers import lemke_howson, solve_zero_sum
+
+    game = NormalFormGame.from_bimatrix([[3.0, 0.0], [5.0, 1.0]], [[3.0, 5.0], [0.0, 1.0]])
+    results = [lemke_howson(game), solve_zero_sum(NormalFormGame.zero_sum([[1.0, -1.0],
+                                                                            [-1.0, 1.0]]))]
+    results.append(results[0].equilibria[0])
+    for result, cls in zip(results, (NashResult, ZeroSumResult, Equilibrium), strict=True):
+        assert type(result) is cls
+        assert list(vars(result)) == [f.name for f in dataclasses.fields(cls)]
+        built = cls(**vars(result))
+        assert built == result and repr(built) == repr(result)
+        assert vars(pickle.loads(pickle.dumps(result))).keys() == vars(built).keys()
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            result.gap = 1.0  # type: ignore[misc]

@@ -240,9 +240,9 @@ def test_a_zero_sum_game_from_a_float_matrix_keeps_numpys_scale_and_unit(game, f
     reductions give, bit for bit, and refuses what the list path refuses, with its message."""
     a = np.array(game.payoffs[0])
     fast = NormalFormGame.zero_sum(np.asfortranarray(a) if fortran else a)
-    slow = NormalFormGame.zero_sum(a.tolist())
+    slow = NormalFormGame.zero_sum(a.tolist())  # through from_bimatrix(A, -A)
     assert fast.payoffs.tobytes() == slow.payoffs.tobytes() and fast.payoffs.flags.c_contiguous
-    assert fast._unit is not None and slow._unit is None
+    assert fast._unit is not None
     assert fast.payoff_scale == slow.payoff_scale == float(np.max(np.abs(fast.payoffs)))
     assert fast._payoff_unit() == slow._payoff_unit() == payoff_unit(fast.payoffs)
     from gametheory.errors import InvalidGameError
@@ -255,6 +255,31 @@ def test_a_zero_sum_game_from_a_float_matrix_keeps_numpys_scale_and_unit(game, f
         with pytest.raises(InvalidGameError) as slow_error:
             NormalFormGame.zero_sum(broken.tolist())
         assert str(fast_error.value) == str(slow_error.value)
+
+
+@given(games(max_actions=5, values=st.floats(-1e300, 1e300)), st.booleans())
+def test_a_bimatrix_game_from_float_matrices_keeps_numpys_scale_and_unit(game, fortran):
+    """GAME-CACHE-1: the compiled pass that builds ``(A, B)`` from float64 matrices gives the
+    tensor, the largest absolute payoff and the payoff unit that the list path and numpy's
+    reductions give, bit for bit, and refuses what the list path refuses, with its message."""
+    a, b = np.array(game.payoffs[0]), np.array(game.payoffs[1])
+    fast = NormalFormGame.from_bimatrix(np.asfortranarray(a) if fortran else a, b)
+    slow = NormalFormGame.from_bimatrix(a.tolist(), b.tolist())
+    assert fast.payoffs.tobytes() == slow.payoffs.tobytes() and fast.payoffs.flags.c_contiguous
+    assert fast._unit is not None and slow._unit is None
+    assert fast.payoff_scale == slow.payoff_scale == float(np.max(np.abs(fast.payoffs)))
+    assert fast._payoff_unit() == slow._payoff_unit() == payoff_unit(fast.payoffs)
+    from gametheory.errors import InvalidGameError
+
+    for bad in (np.nan, np.inf, -np.inf, 2e300):
+        for player in (0, 1):
+            broken = [a.copy(), b.copy()]
+            broken[player].flat[-1] = bad
+            with pytest.raises(InvalidGameError) as fast_error:
+                NormalFormGame.from_bimatrix(*broken)
+            with pytest.raises(InvalidGameError) as slow_error:
+                NormalFormGame.from_bimatrix(*(x.tolist() for x in broken))
+            assert str(fast_error.value) == str(slow_error.value)
 
 
 def test_default_labels_are_spelled_out_on_access():

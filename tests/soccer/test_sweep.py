@@ -123,6 +123,26 @@ def test_bad_sweep_specs_are_refused_naming_the_setting() -> None:
         assert needle in str(info.value) and "\n" not in str(info.value), str(info.value)
 
 
+def test_the_documented_ablation_specs_parse_to_their_documented_cells() -> None:
+    """CASE-SWEEP-1: ``docs/ablation.toml`` is the 20 cells of 5 seeds (100 tasks) and
+    ``docs/ablation_50ms.toml`` the one 50 ms cell of 5 seeds that docs/case_study.md describes,
+    every one with 20 matches and learning curves after matches 10 and 20.
+
+    Property note: proofs_notes/case_study.md.
+    """
+    docs = Path(__file__).resolve().parents[2] / "docs"
+    grid = parse_study_sweep((docs / "ablation.toml").read_text())
+    fine = parse_study_sweep((docs / "ablation_50ms.toml").read_text())
+    assert len(grid.cells) == 20 and len(grid.tasks()) == 100 and grid.seeds == (0, 1, 2, 3, 4)
+    assert [c.name for c in fine.cells] == ["rm-vs-random-50ms"] and fine.seeds == grid.seeds
+    default = next(c for c in grid.cells if c.name == "rm-vs-random").settings
+    assert fine.cells[0].settings == {**default, "decision_interval": 1}
+    intervals = {c.name: c.settings.get("decision_interval") for c in grid.cells}
+    assert intervals["rm-vs-random-1s"] == 20 and intervals["rm-vs-random-2s"] == 40
+    for cell in (*grid.cells, *fine.cells):
+        assert cell.settings["matches"] == 20 and cell.settings["eval_every"] == 10
+
+
 def test_dry_run_estimate_scales_with_the_matches() -> None:
     """CASE-SWEEP-1: the estimate charges each task its matches at the calibrated CPU rate.
 

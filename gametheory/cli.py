@@ -41,7 +41,7 @@ from typing import NoReturn
 from gametheory import __version__
 from gametheory._cli_commands import METHODS, OBJECTIVES, CliError, _correlated, _demo, _nash
 from gametheory._cli_format import _catalog_text, _correlated_text, _nash_text
-from gametheory._streams import closed_output
+from gametheory._streams import closed_output, guarded
 from gametheory.errors import GameTheoryError
 
 __all__ = ["CliError", "main"]
@@ -126,6 +126,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     Warnings (for instance that a game is degenerate) are printed after the run, one line each
     on stderr as ``warning: ...``, without the source line Python's default display adds.
     """
+    return guarded(lambda: _command(argv))
+
+
+def _command(argv: Sequence[str] | None) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         code = _main(argv)

@@ -229,20 +229,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # command with one line too.
     previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        from gametheory._streams import closed_output
-        from gametheory.errors import GameTheoryError
-        from marl.experiment.options import fail
+        from gametheory._streams import guarded
 
-        parser = build_parser()
-        args = parser.parse_args(argv)
-        if args.command is None:
-            fail(f"a command is required: {', '.join(COMMANDS)} (see python -m marl --help)")
-        try:
-            return COMMANDS[args.command].run(args)
-        except BrokenPipeError:
-            return closed_output()
-        except (GameTheoryError, ValueError, OSError) as exc:
-            fail(str(exc))
+        return guarded(lambda: _command(argv))
     except (_Stopped, KeyboardInterrupt) as exc:
         signum = exc.signum if isinstance(exc, _Stopped) else int(signal.SIGINT)
         print(f"interrupted by {signal.Signals(signum).name} before any task started",
@@ -251,6 +240,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+
+
+def _command(argv: Sequence[str] | None) -> int:
+    from gametheory._streams import closed_output
+    from gametheory.errors import GameTheoryError
+    from marl.experiment.options import fail
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        fail(f"a command is required: {', '.join(COMMANDS)} (see python -m marl --help)")
+    try:
+        return COMMANDS[args.command].run(args)
+    except BrokenPipeError:
+        return closed_output()
+    except (GameTheoryError, ValueError, OSError) as exc:
+        fail(str(exc))
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from gametheory._streams import closed_output
+from gametheory._streams import closed_output, guarded
 from gametheory.errors import GameTheoryError
 
 __all__ = ["main"]
@@ -258,6 +258,10 @@ def _interrupted(signum: int, out: Path | None, command: str = "study") -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
+    return guarded(lambda: _command(argv))
+
+
+def _command(argv: Sequence[str] | None) -> int:
     from marl.experiment import interrupts
 
     run = _Run()

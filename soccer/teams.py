@@ -45,6 +45,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from gametheory._streams import guarded
 from soccer.behaviours import CHASE, GOAL_KEEPING, SHOOT
 from soccer.config import SoccerConfig
 from soccer.env import SoccerSimulation
@@ -225,6 +226,10 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the sanity table, one row as each game ends; return the exit status."""
+    return guarded(lambda: _command(argv))
+
+
+def _command(argv: Sequence[str] | None) -> int:
     from gametheory._streams import closed_output
     from marl.experiment import interrupts
 

@@ -4,6 +4,7 @@ proofs_notes/experiments.md): no traceback, no "Exception ignored", no "error: B
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -20,6 +21,10 @@ COMMANDS = {
     "soccer": ["-m", "soccer", "study", "--matches", "1", "--goals-per-match", "1",
                "--max-match-time", "20", "--eval-matches", "1", "--eval-max-match-time", "20",
                "--no-progress"],
+    # argparse prints the help and exits from inside parse_args
+    "gametheory --help": ["-m", "gametheory", "--help"],
+    "marl --help": ["-m", "marl", "--help"],
+    "soccer --help": ["-m", "soccer", "--help"],
 }
 
 
@@ -29,8 +34,10 @@ def test_a_closed_standard_output_ends_the_command_silently(tmp_path, name) -> N
     argv = [sys.executable, *COMMANDS[name]]
     if name in ("marl", "soccer"):
         argv += ["--out", str(tmp_path / "run")]
+    # Buffered, as in a terminal's pipeline: the failed write may then be the last flush.
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
     child = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True)
+                             text=True, env=env)
     assert child.stdout is not None
     child.stdout.close()  # before the command writes anything: its first write fails
     try:

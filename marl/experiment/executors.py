@@ -155,8 +155,11 @@ def _end_with_parent(parent: int) -> None:
     if not sys.platform.startswith("linux"):
         return
     try:
-        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
     except (OSError, AttributeError):
+        return  # no prctl to ask: the worker ends when the run ends it, as elsewhere
+    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong]
+    if prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL)) != 0:
         return
     if os.getppid() != parent:  # the parent died before the request
         os._exit(1)

@@ -1,18 +1,23 @@
 """Clean stops on SIGINT and SIGTERM.
 
 While :func:`handling` is active, SIGINT and SIGTERM raise :class:`Interrupted` in the main
-thread. Python runs signal handlers between bytecodes, so the exception can land inside a
-callback that native code calls through cffi (the soccer world's ball deceleration), where it is
-printed as "Exception ignored" and lost. The handler therefore also records the signal, and
-long loops call :func:`check` at safe points (once per control step): a swallowed interrupt is
-raised again there, so a run stops within one step of the signal whatever it was doing
-(RUN-STOP-1 in ``proofs_notes/experiments.md``).
+thread. Python runs signal handlers between bytecodes, so the exception can land where Python
+cannot pass it on and drops it: inside a callback that native code calls through cffi (the
+soccer world's ball deceleration), a hook around ``os.fork`` (logging registers one), a
+``__del__`` method, a weakref callback. Two guards keep such a signal from being lost
+(RUN-STOP-1 in ``proofs_notes/experiments.md``):
 
-Python also drops an exception raised inside code the interpreter calls on its own: the hooks
-that run around ``os.fork`` (logging registers one), ``__del__`` methods, weakref callbacks. Two
-guards keep such a signal from being lost. Code that forks runs inside :func:`deferred`, where a
-signal is only recorded and is raised when the block ends; and the end of :func:`handling`
-raises a signal still pending, so a run never finishes as if no signal had come.
+* where the drop can be foreseen the handler does not raise but records the signal, which the
+  next :func:`check` raises: inside the callbacks registered with :func:`defer_inside`, and
+  inside a :func:`deferred` block, which raises it when the block ends (code that forks runs in
+  one);
+* an :class:`Interrupted` that Python drops anyway reaches ``sys.unraisablehook``, which the
+  block replaces: the signal is recorded there (and not printed) for the next :func:`check`.
+
+Long loops call :func:`check` at safe points (once per control step, once per wait of the
+executors), and the outermost :func:`handling` block calls it when it ends, so a run stops
+within one step of the signal whatever it was doing, and never finishes as if no signal had
+come. A signal raised and caught is not raised again.
 
 A command line ends an interrupted run with :func:`exit_process`, which skips the interpreter's
 teardown, so the process is gone a fraction of a second after the signal.
@@ -43,7 +48,7 @@ import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import CodeType, FrameType, ModuleType
-from typing import NoReturn
+from typing import Any, NoReturn
 
 __all__ = [
     "Interrupted", "check", "defer_inside", "deferred", "exit_code", "exit_process", "handling",
@@ -119,10 +124,23 @@ def _inside_callback(frame: FrameType | None) -> bool:
 
 def _handler(signum: int, frame: FrameType | None) -> None:
     global _pending
-    _pending = signum
     if _deferring or _inside_callback(frame):
-        return  # raised by the next check(), outside the callback
+        _pending = signum  # raised by the next check(), outside the callback
+        return
     raise Interrupted(signum)
+
+
+def _keeping_dropped(previous: Callable[[Any], object]) -> Callable[[Any], object]:
+    """A ``sys.unraisablehook`` that records an :class:`Interrupted` Python drops (for the next
+    :func:`check`) instead of printing it, and passes everything else to ``previous``."""
+    def hook(unraisable: Any) -> object:
+        global _pending
+        if isinstance(unraisable.exc_value, Interrupted):
+            _pending = unraisable.exc_value.signum
+            return None
+        return previous(unraisable)
+
+    return hook
 
 
 @contextmanager
@@ -163,17 +181,20 @@ def handling() -> Iterator[None]:
             _depth -= 1
         return
     previous = {s: signal.getsignal(s) for s in _SIGNALS}
+    previous_hook = sys.unraisablehook
     _pending = 0
-    for s in _SIGNALS:
-        signal.signal(s, _handler)
     _depth = 1
     try:
+        sys.unraisablehook = _keeping_dropped(previous_hook)
+        for s in _SIGNALS:  # inside the try: a signal between the two still restores both
+            signal.signal(s, _handler)
         yield
         check()
     finally:
         _depth = 0
         for s, h in previous.items():
             signal.signal(s, h)
+        sys.unraisablehook = previous_hook
         _pending = 0
 
 

@@ -75,6 +75,6 @@ def test_results_built_from_their_fields_equal_those_of_their_constructors():
         assert list(vars(result)) == [f.name for f in dataclasses.fields(cls)]
         built = cls(**vars(result))
         assert built == result and repr(built) == repr(result)
-        assert vars(pickle.loads(pickle.dumps(result))).keys() == vars(built).keys()
+        assert repr(pickle.loads(pickle.dumps(result))) == repr(built)
         with pytest.raises(dataclasses.FrozenInstanceError):
             result.gap = 1.0  # type: ignore[misc]

@@ -240,9 +240,9 @@ def test_a_zero_sum_game_from_a_float_matrix_keeps_numpys_scale_and_unit(game, f
     reductions give, bit for bit, and refuses what the list path refuses, with its message."""
     a = np.array(game.payoffs[0])
     fast = NormalFormGame.zero_sum(np.asfortranarray(a) if fortran else a)
-    slow = NormalFormGame.zero_sum(a.tolist())  # through from_bimatrix(A, -A)
+    slow = NormalFormGame.from_bimatrix(a.tolist(), (-a).tolist())  # the general path
     assert fast.payoffs.tobytes() == slow.payoffs.tobytes() and fast.payoffs.flags.c_contiguous
-    assert fast._unit is not None
+    assert fast._unit is not None and slow._unit is None
     assert fast.payoff_scale == slow.payoff_scale == float(np.max(np.abs(fast.payoffs)))
     assert fast._payoff_unit() == slow._payoff_unit() == payoff_unit(fast.payoffs)
     from gametheory.errors import InvalidGameError
@@ -253,7 +253,7 @@ def test_a_zero_sum_game_from_a_float_matrix_keeps_numpys_scale_and_unit(game, f
         with pytest.raises(InvalidGameError) as fast_error:
             NormalFormGame.zero_sum(broken)
         with pytest.raises(InvalidGameError) as slow_error:
-            NormalFormGame.zero_sum(broken.tolist())
+            NormalFormGame.from_bimatrix(broken.tolist(), (-broken).tolist())
         assert str(fast_error.value) == str(slow_error.value)
 
 

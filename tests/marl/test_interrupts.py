@@ -149,3 +149,39 @@ def test_a_signal_inside_deferred_is_raised_as_the_block_ends() -> None:
                     pass
                 steps.append("after the signal")
         assert steps == ["after the signal"] and interrupts.pending() == 0
+
+
+def test_a_signal_python_drops_in_a_finaliser_is_raised_when_the_block_ends(capsys) -> None:
+    """RUN-STOP-1: an ``Interrupted`` raised inside ``__del__`` (Python prints it as "Exception
+    ignored" and goes on) is recorded by the block's ``sys.unraisablehook``, not printed, and
+    raised when the block ends."""
+    class Finaliser:
+        def __del__(self) -> None:
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):  # the handler raises in here, where Python drops it
+                pass
+
+    hook = sys.unraisablehook
+    finished = []
+    with pytest.raises(interrupts.Interrupted) as stop:
+        with interrupts.handling():
+            Finaliser()  # collected at once
+            assert interrupts.pending() == signal.SIGINT
+            finished.append(True)
+    assert finished and stop.value.signum == signal.SIGINT
+    assert "Exception ignored" not in capsys.readouterr().err
+    assert sys.unraisablehook is hook
+
+
+def test_a_signal_raised_and_caught_is_not_raised_again() -> None:
+    """RUN-STOP-1: a signal raised where it landed and caught there is over: neither the end of
+    a ``deferred`` block (as when an executor closes) nor the end of the ``handling`` block
+    raises it a second time."""
+    with interrupts.handling():
+        with pytest.raises(interrupts.Interrupted):
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):
+                pass
+        assert interrupts.pending() == 0
+        with interrupts.deferred():
+            pass

@@ -39,34 +39,20 @@ __all__ = ["bimatrix_tensor", "zero_sum_tensor"]
 def zero_sum_tensor(a: Any, out: Any) -> tuple[float, float]:
     """Write ``(a, -a)`` into ``out`` ``(2, m, n)``; return ``(M, payoff unit)``, or
     ``(-1.0, -1.0)`` if an entry is not finite or exceeds ``MAX_PAYOFF`` in absolute value."""
-    m, n = a.shape
-    largest = 0.0
-    high = -np.inf
-    low = np.inf
-    valid = True
-    for i in range(m):
-        for j in range(n):
-            v = a[i, j]
-            out[0, i, j] = v
-            out[1, i, j] = -v
-            size = abs(v)
-            if not size <= MAX_PAYOFF:  # nan fails the comparison, inf exceeds the bound
-                valid = False
-            if size > largest:
-                largest = size
-            if v > high:
-                high = v
-            if v < low:
-                low = v
-    if not valid:
-        return -1.0, -1.0
-    return largest, max(high - low, PAYOFF_RESOLUTION * largest)
+    return _two_player_pass(a, a, True, out)
 
 
 @njit
 def bimatrix_tensor(a: Any, b: Any, out: Any) -> tuple[float, float]:
     """Write ``(a, b)`` into ``out`` ``(2, m, n)``; return ``(M, payoff unit)``, or
     ``(-1.0, -1.0)`` if an entry is not finite or exceeds ``MAX_PAYOFF`` in absolute value."""
+    return _two_player_pass(a, b, False, out)
+
+
+@njit
+def _two_player_pass(a: Any, b: Any, negate: bool, out: Any) -> tuple[float, float]:
+    """The pass of both kernels: the column player's payoff is ``-a`` if ``negate``, else
+    ``b``."""
     m, n = a.shape
     largest = 0.0
     a_high = -np.inf
@@ -77,7 +63,7 @@ def bimatrix_tensor(a: Any, b: Any, out: Any) -> tuple[float, float]:
     for i in range(m):
         for j in range(n):
             v = a[i, j]
-            w = b[i, j]
+            w = -v if negate else b[i, j]
             out[0, i, j] = v
             out[1, i, j] = w
             size_v = abs(v)

@@ -1,7 +1,10 @@
 """The input checks of :class:`~gametheory.game.NormalFormGame`, as free functions.
 
 They live apart from the class so that the game module stays small; each raises the error the
-game documents, with a message naming the argument, what was expected and what was got.
+game documents, with a message naming the argument, what was expected and what was got. The
+two-player constructors first try :func:`compiled_two_player_game`, which copies and checks
+float64 matrices in one compiled pass (:mod:`gametheory._game_kernels`) and leaves whatever it
+refuses to these checks, which name the offending entry.
 
 Examples
 --------
@@ -17,7 +20,7 @@ gametheory.errors.InvalidGameError: `payoffs` must be finite; got nan at index (
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeGuard, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,12 +29,20 @@ from gametheory.arrays import FloatArray
 from gametheory.errors import InvalidGameError, InvalidStrategyError
 from gametheory.tolerances import MAX_PAYOFF, PROBABILITY_TOL
 
+if TYPE_CHECKING:
+    from gametheory.game import NormalFormGame
+
+_FLOAT = np.dtype(np.float64)
+_Game = TypeVar("_Game", bound="NormalFormGame")
+
 __all__ = [
     "check_action_labels",
     "check_distribution",
     "check_payoff_values",
     "check_player_labels",
+    "compiled_two_player_game",
     "first_bad_index",
+    "float_matrix",
     "readonly",
     "real_array",
 ]
@@ -146,3 +157,35 @@ def check_action_labels(
                 f"`action_labels[{i}]` must be {m} strings; got {list(names)!r}"
             )
     return result
+
+
+#: :mod:`gametheory._game_kernels`, once the first game built from float64 matrices loads it.
+_kernels: Any = None
+
+
+def float_matrix(value: object) -> TypeGuard[FloatArray]:
+    """Whether ``value`` is a non-empty float64 matrix (a plain ndarray)."""
+    return (type(value) is np.ndarray and value.dtype is _FLOAT and value.ndim == 2
+            and value.size > 0)
+
+
+def compiled_two_player_game(cls: type[_Game], a: FloatArray, b: FloatArray | None,
+                   player_labels: Sequence[str] | None,
+                   action_labels: Sequence[Sequence[str]] | None) -> _Game | None:
+    """The two-player game ``(a, b)`` (``b`` None: ``(a, -a)``) of float64 matrices of one
+    shape, built by one compiled pass that copies and checks every entry and gives ``M`` and
+    the payoff unit; ``None`` if an entry is refused (the general path then names it)."""
+    global _kernels
+    if _kernels is None:  # compiled code is loaded on first use only
+        from gametheory import _game_kernels as _kernels
+    payoffs = np.empty((2, *a.shape))
+    if b is None:
+        largest, unit = _kernels.zero_sum_tensor(np.ascontiguousarray(a), payoffs)
+    else:
+        largest, unit = _kernels.bimatrix_tensor(np.ascontiguousarray(a),
+                                                 np.ascontiguousarray(b), payoffs)
+    if largest < 0.0:
+        return None
+    game = cls.__new__(cls)
+    game._set(payoffs, largest, player_labels, action_labels, unit)
+    return game

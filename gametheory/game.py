@@ -32,6 +32,8 @@ from gametheory._game_checks import (
     check_distribution,
     check_payoff_values,
     check_player_labels,
+    compiled_two_player_game,
+    float_matrix,
     readonly,
     real_array,
 )
@@ -48,12 +50,6 @@ __all__ = [
 ]
 
 Profile = tuple[FloatArray, ...]
-
-_FLOAT = np.dtype(np.float64)
-#: :func:`gametheory._game_kernels.zero_sum_tensor` and ``bimatrix_tensor``, once the first
-#: two-player game built from float64 arrays loads them.
-_zero_sum_tensor: Any = None
-_bimatrix_tensor: Any = None
 
 
 class NormalFormGame:
@@ -173,26 +169,9 @@ class NormalFormGame:
         [[1.0, 0.0], [0.0, 2.0]]
         """
         a, b = row_payoffs, column_payoffs
-        if (
-            type(a) is np.ndarray
-            and type(b) is np.ndarray
-            and a.dtype is _FLOAT
-            and b.dtype is _FLOAT
-            and a.ndim == 2
-            and a.shape == b.shape
-            and a.size > 0
-        ):
-            global _bimatrix_tensor
-            if _bimatrix_tensor is None:  # compiled code is loaded on first use only
-                from gametheory._game_kernels import bimatrix_tensor as _bimatrix_tensor
-            payoffs = np.empty((2, *a.shape))
-            # One compiled pass writes (A, B), checks it and gives M and the payoff unit.
-            largest, unit = _bimatrix_tensor(
-                np.ascontiguousarray(a), np.ascontiguousarray(b), payoffs
-            )
-            if largest >= 0.0:  # else the general path names the offending entry
-                game = cls.__new__(cls)
-                game._set(payoffs, largest, player_labels, action_labels, unit)
+        if float_matrix(a) and float_matrix(b) and a.shape == b.shape:
+            game = compiled_two_player_game(cls, a, b, player_labels, action_labels)
+            if game is not None:
                 return game
         if (
             isinstance(row_payoffs, np.ndarray)
@@ -242,17 +221,9 @@ class NormalFormGame:
         >>> NormalFormGame.zero_sum([[0, 1]]).payoffs[1].tolist()
         [[-0.0, -1.0]]
         """
-        a = row_payoffs
-        if type(a) is np.ndarray and a.dtype is _FLOAT and a.ndim == 2 and a.size > 0:
-            global _zero_sum_tensor
-            if _zero_sum_tensor is None:  # compiled code is loaded on first use only
-                from gametheory._game_kernels import zero_sum_tensor as _zero_sum_tensor
-            payoffs = np.empty((2, *a.shape))
-            # One compiled pass writes (A, -A), checks it and gives M and the payoff unit.
-            largest, unit = _zero_sum_tensor(np.ascontiguousarray(a), payoffs)
-            if largest >= 0.0:  # else the general path names the offending entry
-                game = cls.__new__(cls)
-                game._set(payoffs, largest, player_labels, action_labels, unit)
+        if float_matrix(row_payoffs):
+            game = compiled_two_player_game(cls, row_payoffs, None, player_labels, action_labels)
+            if game is not None:
                 return game
         a = real_array(row_payoffs, "row_payoffs", InvalidGameError)
         return cls.from_bimatrix(a, -a, player_labels=player_labels, action_labels=action_labels)

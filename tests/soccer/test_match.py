@@ -401,27 +401,32 @@ def test_policy_of_visited_states_equals_the_full_policy() -> None:
 
 
 class SwallowingTeam(ShootTeam):
-    """Sends itself SIGINT on its ``stop_at``-th decision and swallows the exception, as the
-    physics engine's callbacks do (cffi prints "Exception ignored" and returns)."""
+    """Sends itself SIGINT on its ``stop_at``-th decision from inside a callback that native
+    code calls through cffi, as the physics engine's are: cffi hands the exception to
+    ``sys.unraisablehook`` ("Exception ignored") and returns 0."""
 
     def __init__(self, stop_at: int) -> None:
+        import cffi
+
         self.stop_at = stop_at
         self.decisions = 0
+        self._ffi = cffi.FFI()
+
+        def signal_inside() -> int:
+            import os
+            import signal
+            import time
+
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1.0)  # the handler runs here, and cffi drops its exception
+            return 1
+
+        self._callback = self._ffi.callback("int(void)", signal_inside)
 
     def act(self, state: int, world: Any, rng: np.random.Generator) -> np.ndarray:
-        import os
-        import signal
-        import time
-
-        from marl.experiment.interrupts import Interrupted
-
         self.decisions += 1
         if self.decisions == self.stop_at:
-            try:
-                os.kill(os.getpid(), signal.SIGINT)
-                time.sleep(1.0)  # the handler runs here and its exception is lost
-            except Interrupted:
-                pass
+            assert self._callback() == 0  # cffi's value after an exception: it was dropped
         return super().act(state, world, rng)
 
 

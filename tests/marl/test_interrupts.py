@@ -94,7 +94,10 @@ def test_a_signal_landing_in_a_fork_hook_still_stops_the_run(tmp_path) -> None:
             child.kill()
     assert child.returncode == 130, err
     assert "Exception ignored" not in err and err.strip() == "interrupted by SIGINT", err
-    assert len(list(pids.iterdir())) == 2  # both workers were forked
+    # Both workers were forked, but either may be killed before its child-side hook writes its
+    # pid; a worker the pool did not know of would live on, and would have written it by now.
+    time.sleep(0.5)
+    assert len(list(pids.iterdir())) <= 2
     assert _survivors(pids) == []
 
 
